@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because FindHDF5 probes the C compiler wrapper.
+project(navmc VERSION 0.1.0 LANGUAGES C CXX)
+
+option(NAVMC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NAVMC_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(NAVMC_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(NAVMC_WERROR "Treat compiler warnings as errors" OFF)
+option(NAVMC_ENABLE_SANITIZERS "Build with address and undefined-behaviour sanitizers" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake" /usr/share/cmake/geographiclib)
+
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(fmt CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(toml11 CONFIG REQUIRED)
+find_package(Random123 REQUIRED)
+
+# Project-wide warning and optimisation settings live on an interface target
+# instead of global flags, so nothing leaks into users' builds.
+add_library(navmc_options INTERFACE)
+target_compile_features(navmc_options INTERFACE cxx_std_20)
+target_compile_options(navmc_options INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${NAVMC_WERROR}>:-Werror>
+  $<$<BOOL:${NAVMC_NATIVE}>:-march=native>)
+if(NAVMC_ENABLE_SANITIZERS)
+  target_compile_options(navmc_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(navmc_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+  OUTPUT_VARIABLE NAVMC_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT NAVMC_GIT_REVISION)
+  set(NAVMC_GIT_REVISION "unknown")
+endif()
+configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/generated/navmc/version.hpp" @ONLY)
+
+add_subdirectory(src)
+add_subdirectory(montecarlo)
+add_subdirectory(analysis)
+add_subdirectory(app)
+
+if(NAVMC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  find_package(GeographicLib REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(NAVMC_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# analysis layer — see issue 6

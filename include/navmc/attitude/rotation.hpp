@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// Rotation helpers. Conventions, fixed once for the whole project:
+/// - DCMs are named C_from_to and map coordinates: v_to = C_from_to * v_from (Groves).
+/// - Quaternions are Eigen's Hamilton quaternions, q_b_n ≡ C_b_n: v_n = q_b_n * v_b.
+///   q and -q are the same rotation.
+/// - Euler angles are z-y-x (yaw, pitch, roll) of body w.r.t. NED:
+///   C_b_n = Rz(yaw) * Ry(pitch) * Rx(roll), with R* active rotations about n axes.
+///   Body axes: x forward, y right, z down. Yaw +90 deg points body-x east.
+/// - Rotation vectors (axis * angle, rad) use the SO(3) exponential: exp_so3(phi) rotates by |phi|
+///   about phi/|phi|, i.e. exp_so3(phi) = I + sin|phi|/|phi| [phi x] + (1-cos|phi|)/|phi|^2 [phi x]^2.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace navmc {
+
+/// Euler angles (rad), z-y-x sequence of body w.r.t. NED.
+struct Euler {
+  double roll = 0.0;   ///< rotation about body x (rad), (-pi, pi]
+  double pitch = 0.0;  ///< rotation about body y (rad), [-pi/2, pi/2]
+  double yaw = 0.0;    ///< heading, rotation about NED down (rad), (-pi, pi]
+};
+
+/// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b.
+Eigen::Matrix3d skew(const Eigen::Vector3d& a);
+
+/// SO(3) exponential of a rotation vector (rad). Uses Taylor series below 1e-6 rad.
+Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi);
+
+/// SO(3) logarithm: rotation vector (rad) with |phi| in [0, pi]. Accurate near 0 and near pi.
+Eigen::Vector3d log_so3(const Eigen::Matrix3d& C);
+
+/// DCM C_b_n from Euler angles.
+Eigen::Matrix3d euler_to_dcm(const Euler& e);
+
+/// Euler angles from C_b_n. At gimbal lock (|pitch| = pi/2) roll is set to 0 and yaw carries the
+/// whole rotation about the vertical.
+Euler dcm_to_euler(const Eigen::Matrix3d& C_b_n);
+
+/// Re-orthonormalise a DCM that has drifted by rounding (nearest rotation via SVD-free symmetric
+/// correction C (3 I - C^T C) / 2, accurate for small drift).
+Eigen::Matrix3d orthonormalize(const Eigen::Matrix3d& C);
+
+/// Wrap an angle to (-pi, pi].
+double wrap_pi(double angle);
+
+}  // namespace navmc

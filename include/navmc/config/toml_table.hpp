@@ -1,0 +1,69 @@
+#pragma once
+/// @file
+/// The one place TOML is read. A TomlTable wraps one TOML table, remembers which keys were read,
+/// and turns every problem into a ConfigError whose message names the file, line and key.
+/// Call finish() after reading a table: any key that was not read is an "unknown key" error.
+///
+/// Units: keys carry their unit as a suffix (e.g. `gyro_bias_sigma_dph`); callers convert once
+/// with navmc::units. get_* functions return the raw value in the key's unit.
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace navmc {
+
+/// Bad configuration: the message already names the file, line and key.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class TomlTable {
+ public:
+  /// Parse a file; syntax errors become ConfigError with file and line.
+  static TomlTable parse_file(const std::string& path);
+  /// Parse text; `name` stands for the file name in messages.
+  static TomlTable parse_string(const std::string& text, const std::string& name);
+
+  bool has(const std::string& key) const;
+  /// Keys present in this table, in file order.
+  std::vector<std::string> keys() const;
+
+  double get_double(const std::string& key) const;  ///< required; integers accepted
+  double get_double(const std::string& key, double fallback) const;
+  std::optional<double> find_double(const std::string& key) const;
+  long long get_int(const std::string& key) const;
+  long long get_int(const std::string& key, long long fallback) const;
+  bool get_bool(const std::string& key, bool fallback) const;
+  std::string get_string(const std::string& key) const;
+  std::string get_string(const std::string& key, const std::string& fallback) const;
+  std::vector<double> get_double_array(const std::string& key) const;
+  std::vector<double> get_double_array(const std::string& key, std::vector<double> fallback) const;
+  std::vector<std::string> get_string_array(const std::string& key) const;
+
+  TomlTable table(const std::string& key) const;  ///< required sub-table
+  std::optional<TomlTable> find_table(const std::string& key) const;
+  std::vector<TomlTable> array_of_tables(const std::string& key) const;  ///< [[key]]; empty if absent
+
+  /// Throws ConfigError naming the first key that was never read (with its line).
+  void finish() const;
+
+  /// "file:line: key 'k'" prefix for a caller's own error about `key` (e.g. a range check).
+  std::string where(const std::string& key) const;
+  /// Throw ConfigError "where(key): message".
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+
+  /// Text of the file this table came from (for storing alongside results).
+  const std::string& source_name() const;
+
+  struct Impl;
+
+ private:
+  explicit TomlTable(std::shared_ptr<Impl> impl);
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace navmc

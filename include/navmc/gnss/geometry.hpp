@@ -1,0 +1,32 @@
+#pragma once
+/// @file
+/// Line-of-sight geometry shared by the GPS simulator (truth) and the filters (prediction).
+///
+/// Sagnac convention (Groves 8.35-8.36, equivalent to RTKLIB geodist() to mm): the satellite
+/// position at transmission time, expressed in ECEF at transmission time, is rotated into ECEF at
+/// reception time by C_sagnac(tau) = [[cos w tau, sin w tau, 0], [-sin w tau, cos w tau, 0], [0,0,1]],
+/// w = omega_ie, tau = range / c (light time).
+
+#include <Eigen/Core>
+
+namespace navmc {
+
+inline constexpr double kOmegaIeGps = 7.2921151467e-5;  ///< IS-GPS-200 Earth rotation (rad/s)
+inline constexpr double kGmGps = 3.986005e14;          ///< IS-GPS-200 GM (m^3/s^2)
+
+/// Range, line of sight and its rate between a receiver and a satellite.
+struct LineOfSight {
+  double range = 0.0;                                   ///< geometric range incl. Sagnac (m)
+  Eigen::Vector3d u_bj_e = Eigen::Vector3d::Zero();     ///< unit vector receiver -> satellite, in e
+  double range_rate = 0.0;                              ///< d(range)/dt (m/s)
+};
+
+/// Geometric range and range rate from the receiver at (r_eb_e, v_eb_e) at reception time to a
+/// satellite whose position/velocity (r_ej_e, v_ej_e) are given at transmission time in ECEF at
+/// transmission time. The light time is iterated to 1e-12 s (two or three iterations).
+/// range_rate = u . (C_s (v_ej_e + Omega_ie r_ej_e) - (v_eb_e + Omega_ie r_eb_e)), Groves (8.44).
+LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
+                          const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e,
+                          double omega_ie = kOmegaIeGps);
+
+}  // namespace navmc

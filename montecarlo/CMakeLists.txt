@@ -1,0 +1,1 @@
+# montecarlo layer (campaign driver) — see issue 5

@@ -1,0 +1,1 @@
+add_navmc_test(NAME attitude_rotation_test SOURCES rotation_test.cpp)

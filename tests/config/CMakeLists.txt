@@ -1,0 +1,1 @@
+add_navmc_test(NAME config_toml_table_test SOURCES toml_table_test.cpp)

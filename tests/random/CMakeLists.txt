@@ -1,0 +1,1 @@
+add_navmc_test(NAME random_philox_stream_test SOURCES philox_stream_test.cpp)
