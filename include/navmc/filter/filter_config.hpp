@@ -1,0 +1,91 @@
+#pragma once
+/// @file
+/// Configuration of the navigation filters (tightly coupled, loosely coupled, INS-only).
+/// Plain aggregate, SI units throughout; the TOML loader converts human units into these fields.
+
+#include "navmc/filter/state_layout.hpp"
+#include "navmc/units.hpp"
+
+#include <optional>
+#include <string>
+
+namespace navmc::filter {
+
+/// Stochastic model of one inertial sensor bias triad (same parameters on all three axes).
+enum class BiasModel {
+  kGaussMarkov,  ///< first-order Gauss-Markov: b' = -b / tau + w, E[w w] = 2 sigma^2 / tau
+  kRandomWalk,   ///< random walk: b' = w, E[w w] = rw_psd
+};
+
+/// Bias process of one sensor triad. Only the fields of the selected model are used.
+struct BiasProcess {
+  BiasModel model = BiasModel::kGaussMarkov;
+  double sigma = 0.0;   ///< GM steady-state 1-sigma (m/s^2 for accelerometers, rad/s for gyros)
+  double tau = 3600.0;  ///< GM correlation time (s), > 0
+  double rw_psd = 0.0;  ///< RW white-noise PSD ((m/s^2)^2/s accel, (rad/s)^2/s gyro)
+
+  /// Continuous-time driving-noise PSD of the bias state (unit^2/s): 2 sigma^2 / tau or rw_psd.
+  double driving_psd() const;
+  /// Mean-dynamics coefficient of b' = -beta b: 1 / tau for GM, 0 for RW (1/s).
+  double beta() const;
+};
+
+/// Initial 1-sigma uncertainties per state block (isotropic within a block).
+struct InitialSigmas {
+  double position = 10.0;        ///< per axis (m)
+  double velocity = 0.1;         ///< per axis (m/s)
+  double attitude = 1.0e-3;      ///< per axis (rad)
+  double accel_bias = 1.0e-3;    ///< per axis (m/s^2)
+  double gyro_bias = 5.0e-6;     ///< per axis (rad/s)
+  double clock_bias = 100.0;     ///< receiver clock bias c*dt (m)
+  double clock_drift = 10.0;     ///< receiver clock drift c*ddt (m/s)
+};
+
+/// Filter settings. Defaults: tactical-grade IMU, low-quality TCXO, 100 Hz IMU / 10 Hz GNSS.
+struct FilterConfig {
+  /// Accelerometer white noise (velocity random walk) PSD, (m/s^2)^2/Hz, per axis.
+  /// Default: VRW 0.03 m/s/sqrt(h) -> (0.03/60)^2.
+  double accel_vrw_psd = (0.03 * units::kMPerSPerSqrtHour) * (0.03 * units::kMPerSPerSqrtHour);
+  /// Gyro white noise (angle random walk) PSD, (rad/s)^2/Hz, per axis.
+  /// Default: ARW 0.1 deg/sqrt(h) -> (0.1 deg / 60)^2.
+  double gyro_arw_psd = (0.1 * units::kDegPerSqrtHour) * (0.1 * units::kDegPerSqrtHour);
+  /// Accelerometer bias process. Default: GM 100 ug, 300 s.
+  BiasProcess accel_bias{BiasModel::kGaussMarkov, 100.0 * units::kMicroG, 300.0, 0.0};
+  /// Gyro bias process. Default: GM 1 deg/h, 300 s.
+  BiasProcess gyro_bias{BiasModel::kGaussMarkov, 1.0 * units::kDegPerHour, 300.0, 0.0};
+  /// Receiver clock white-frequency PSD S_f with c^2 folded in (m^2/s): S_f = c^2 h0 / 2.
+  /// Two-state clock model (gnss.md 2.5): Q11 = S_f T + S_g T^3/3, Q12 = S_g T^2/2, Q22 = S_g T.
+  /// Default: low-quality TCXO, h0 = 2e-19 -> 8.988 e-3 m^2/s.
+  double clock_sf = units::kSpeedOfLight * units::kSpeedOfLight * 2.0e-19 / 2.0;
+  /// Receiver clock random-walk-frequency PSD S_g with c^2 folded in (m^2/s^3): S_g = c^2 2 pi^2 h-2.
+  /// Default: low-quality TCXO, h-2 = 2e-20 -> 3.548e-2 m^2/s^3.
+  double clock_sg =
+      units::kSpeedOfLight * units::kSpeedOfLight * 2.0 * units::kPi * units::kPi * 2.0e-20;
+  /// Initial 1-sigma per block (used by initial_covariance()).
+  InitialSigmas initial_sigma{};
+  /// Multiplier on the receiver-reported pseudorange variance sigma^2 (-) (model-mismatch studies).
+  double pseudorange_variance_scale = 1.0;
+  /// Multiplier on the receiver-reported pseudorange-rate variance (-).
+  double pseudorange_rate_variance_scale = 1.0;
+  /// Multiplier on the whole continuous process-noise matrix Q (-).
+  double process_noise_scale = 1.0;
+  /// Innovation gate: probability of the chi-square(1) acceptance region per scalar measurement,
+  /// in [0, 1). 0 disables gating (every measurement accepted). 0.999 -> |nu|/sqrt(S) <= 3.29.
+  double gate_probability = 0.0;
+  /// Process the pseudorange rates (tightly coupled) in addition to the pseudoranges.
+  bool use_pseudorange_rate = true;
+  /// Covariance propagation interval in IMU steps: 1 = every IMU step (most accurate); N > 1
+  /// accumulates N steps (mean specific force and attitude) and propagates once over N dt.
+  /// Pending steps are always flushed before a measurement update.
+  int covariance_interval_steps = 1;
+  /// Divergence bound on sqrt(trace of the position covariance block) (m).
+  double divergence_position_sigma = 1.0e5;
+
+  /// nullopt if valid, else a message naming the field and its unit.
+  std::optional<std::string> validate() const;
+
+  /// Diagonal P0 from initial_sigma (17x17; the loosely coupled filter takes the top-left 15x15).
+  state::StateCov initial_covariance() const;
+};
+
+}  // namespace navmc::filter

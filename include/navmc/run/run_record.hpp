@@ -1,0 +1,73 @@
+#pragma once
+/// @file
+/// What one seeded run produces: a per-epoch record and a status.
+
+#include "navmc/filter/filter_types.hpp"
+#include "navmc/filter/state_layout.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace navmc {
+
+/// Sub-blocks of the error state whose NEES is recorded, in this order.
+enum NeesBlock : int { kNeesPos = 0, kNeesVel, kNeesAtt, kNeesBa, kNeesBg, kNeesClk, kNeesBlocks };
+inline constexpr std::array<const char*, kNeesBlocks> kNeesBlockNames = {
+    "position", "velocity", "attitude", "accel_bias", "gyro_bias", "clock"};
+
+/// One normalised innovation (nu / sqrt(S)) of one satellite.
+struct SatelliteInnovation {
+  int prn = 0;
+  filter::MeasurementKind kind = filter::MeasurementKind::kPseudorange;
+  float normalized = 0.0f;  ///< (-)
+  bool accepted = true;     ///< passed the innovation gate
+};
+
+/// State of one run at one recorded GPS epoch, after that epoch's update.
+struct EpochRecord {
+  double t = 0.0;  ///< time since run start (s)
+  /// Estimation error x_hat - x in error-state coordinates (state_layout.hpp). For 15-state
+  /// filters the clock entries are NaN.
+  state::StateVec error = state::StateVec::Zero();
+  state::StateVec sigma = state::StateVec::Zero();  ///< sqrt(diag P), same units (NaN clock for 15 states)
+  double nees = 0.0;                                ///< e^T P^-1 e over the filter's states
+  int nees_dof = 0;                                 ///< 17 (TC) or 15 (LC, INS-only)
+  std::array<double, kNeesBlocks> block_nees{};     ///< per NeesBlock (clock NaN for 15 states)
+  double nis = 0.0;                                 ///< sum of accepted normalised innovations^2
+  int nis_dof = 0;                                  ///< accepted scalar measurements this epoch
+  int n_satellites = 0;                             ///< satellites delivered by the receiver
+  int n_rejected = 0;                               ///< scalars rejected by the gate
+  std::uint32_t events = 0;                         ///< GnssEventFlags of the epoch
+  Eigen::Vector3d pos_error_ned = Eigen::Vector3d::Zero();  ///< position error, north/east/down (m)
+  Eigen::Vector3d vel_error_ned = Eigen::Vector3d::Zero();  ///< velocity error, NED (m/s)
+  /// Attitude error as roll/pitch/yaw of the estimate minus truth (deg), wrapped to (-180, 180].
+  Eigen::Vector3d att_error_rpy_deg = Eigen::Vector3d::Zero();
+  std::vector<SatelliteInnovation> innovations;  ///< every scalar processed at this epoch
+};
+
+enum class RunStatus { kOk, kDiverged, kFailed };
+const char* to_string(RunStatus s);
+
+struct RunResult {
+  std::uint64_t seed = 0;
+  std::uint32_t run_index = 0;
+  RunStatus status = RunStatus::kOk;
+  std::string reason;             ///< why a run diverged or failed (empty when ok)
+  int n_states = state::kNx;      ///< 17 (TC) or 15 (LC, INS-only)
+  std::vector<EpochRecord> records;
+  std::vector<state::StateCov> covariances;  ///< one per record when full_covariance is set
+  // Counters over the whole run (every GPS epoch, not only recorded ones).
+  long long gps_epochs = 0;
+  long long updates = 0;             ///< epochs with a measurement update
+  long long measurements = 0;        ///< scalar measurements processed
+  long long rejected = 0;            ///< scalar measurements rejected by the gate
+  int min_satellites = 0, max_satellites = 0;
+  double mean_satellites = 0.0;
+  double wall_time_s = 0.0;          ///< (s)
+};
+
+}  // namespace navmc

@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// A scenario: everything one seeded run needs — truth trajectory, IMU and GPS error models, the
+/// filter and what to record. Read from TOML by parse_scenario_*(); `default_scenario()` is the
+/// built-in flight used when no file is given.
+
+#include "navmc/filter/filter_config.hpp"
+#include "navmc/gnss/gnss_config.hpp"
+#include "navmc/imu/imu_error_model.hpp"
+#include "navmc/trajectory/segment_trajectory.hpp"
+#include "navmc/trajectory/stationary_trajectory.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace navmc {
+
+class TomlTable;
+
+enum class Coupling { kTight, kLoose, kInsOnly };
+enum class TrajectorySource { kSegments, kProfile, kStationary };
+/// How the filter's initial estimate is obtained.
+enum class InitMode {
+  kTruthPlusP0,   ///< truth + an error drawn from P0 (Monte Carlo consistency from t = 0)
+  kLeastSquares,  ///< position/clock and velocity/drift from the first least-squares GPS fix,
+                  ///< attitude = truth + an error drawn from P0 (a coarse alignment)
+};
+
+const char* to_string(Coupling c);
+const char* to_string(TrajectorySource s);
+const char* to_string(InitMode m);
+
+struct TrajectorySpec {
+  TrajectorySource source = TrajectorySource::kSegments;  ///< key `trajectory.source`
+  SegmentTrajectoryConfig segments;                         ///< keys of `[trajectory]` (segments)
+  StationaryConfig stationary;                              ///< keys of `[trajectory]` (stationary)
+  std::string profile_file;  ///< key `trajectory.profile_file`, resolved against the scenario dir
+};
+
+/// What a run stores per recorded epoch.
+struct RecordOptions {
+  int every_n_gps_epochs = 10;   ///< key `record.every_n_gps_epochs`: decimation (10 = 1 Hz at 10 Hz GPS)
+  bool full_covariance = false;  ///< key `record.full_covariance`: keep the whole P per record
+  /// key `record.divergence_position_error_m`: a run whose true position error exceeds this is
+  /// stopped and flagged diverged (m)
+  double divergence_position_error = 1.0e4;
+};
+
+struct Scenario {
+  std::string name = "default";   ///< key `name`
+  std::string description;        ///< key `description`
+  std::uint64_t seed = 1;         ///< key `seed`: campaign seed (run index is separate)
+  TrajectorySpec trajectory;
+  double imu_rate_hz = 100.0;     ///< key `imu.rate_hz`
+  std::string imu_grade = "tactical";  ///< key `imu.grade` or file name from `imu.grade_file`
+  ImuErrorModel imu;                   ///< truth IMU error model
+  GnssConfig gnss;                     ///< `[gnss]`, see gnss_config_toml.hpp
+  Coupling coupling = Coupling::kTight;  ///< key `filter.coupling` = "tight" | "loose" | "ins-only"
+  InitMode init = InitMode::kTruthPlusP0;  ///< key `filter.init` = "truth" | "lsq"
+  std::string filter_imu_grade;  ///< key `filter.imu_grade`: grade the filter assumes ("" = truth's)
+  filter::FilterConfig filter;   ///< derived by derive_filter_config(), then `[filter]` overrides
+  RecordOptions record;
+
+  /// Checks everything that can be checked without building the trajectory.
+  std::optional<std::string> validate() const;
+};
+
+/// The filter configuration that matches the truth models: IMU noise PSDs and bias processes from
+/// `filter_imu` (normally the truth IMU model), clock PSDs from the GPS receiver clock, P0 bias and
+/// clock sigmas from the truth's initial distributions; position, velocity and attitude P0 from
+/// `base.initial_sigma`; scales, gate and propagation interval from `base`.
+filter::FilterConfig derive_filter_config(const ImuErrorModel& filter_imu, const GnssConfig& gnss,
+                                          const filter::FilterConfig& base);
+
+/// Built-in scenario: a 10-minute generated flight (straight, turns, climb, descent,
+/// acceleration) with the tactical IMU, nominal 24-satellite GPS at 10 Hz and a 30 s full outage
+/// at 300 s, tightly coupled filter matched to the truth.
+Scenario default_scenario();
+
+/// Parse a scenario file. Relative paths inside it (profile, almanac, grade file) are resolved
+/// against the file's directory. @throws ConfigError naming the file, line and key
+Scenario parse_scenario_file(const std::string& path);
+/// Parse scenario text; `base_dir` resolves relative paths. @throws ConfigError
+Scenario parse_scenario_string(const std::string& text, const std::string& name,
+                               const std::string& base_dir);
+/// Parse from an already opened table (used by campaign files). @throws ConfigError
+Scenario parse_scenario_table(const TomlTable& table, const std::string& base_dir);
+
+}  // namespace navmc

@@ -1,0 +1,8 @@
+target_sources(navmc_core PRIVATE
+  consistency.cpp
+  error_state_core.cpp
+  filter_config.cpp
+  loosely_coupled_ekf.cpp
+  process_model.cpp
+  tc_measurement_model.cpp
+  tightly_coupled_ekf.cpp)

@@ -1,0 +1,70 @@
+// GCC 12 emits a false -Wmaybe-uninitialized from its own AVX-512 intrinsics (_mm256_undefined_pd,
+// GCC PR 105593) when Eigen's blocked GEMM kernel is inlined with -march=native.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+#include "navmc/filter/consistency.hpp"
+
+#include "navmc/attitude/rotation.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <stdexcept>
+
+namespace navmc::filter {
+
+state::StateVec estimation_error(const NavState& nav_hat, const InertialBiases& biases_hat,
+                                 const ClockState& clock_hat, const NavState& nav_true,
+                                 const InertialBiases& biases_true, const ClockState& clock_true) {
+  state::StateVec e;
+  e.segment<3>(state::kPos) = nav_hat.r_eb_e - nav_true.r_eb_e;
+  e.segment<3>(state::kVel) = nav_hat.v_eb_e - nav_true.v_eb_e;
+  e.segment<3>(state::kAtt) = -log_so3(nav_hat.C_b_e * nav_true.C_b_e.transpose());
+  e.segment<3>(state::kBa) = biases_hat.b_a - biases_true.b_a;
+  e.segment<3>(state::kBg) = biases_hat.b_g - biases_true.b_g;
+  e(state::kClkBias) = clock_hat.bias - clock_true.bias;
+  e(state::kClkDrift) = clock_hat.drift - clock_true.drift;
+  return e;
+}
+
+std::optional<double> nees(const Eigen::Ref<const Eigen::VectorXd>& e,
+                           const Eigen::Ref<const Eigen::MatrixXd>& P) {
+  if (P.rows() != e.size() || P.cols() != e.size()) {
+    throw std::invalid_argument("nees: P must be n x n with n = e.size()");
+  }
+  if (!e.allFinite() || !P.allFinite()) return std::nullopt;
+  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (P + P.transpose()));
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::VectorXd y = llt.matrixL().solve(e);  // e^T P^-1 e = |L^-1 e|^2
+  return y.squaredNorm();
+}
+
+std::optional<double> block_nees(const Eigen::Ref<const Eigen::VectorXd>& e,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& P, int offset,
+                                 int size) {
+  if (offset < 0 || size < 1 || offset + size > e.size() || P.rows() != e.size() ||
+      P.cols() != e.size()) {
+    throw std::invalid_argument("block_nees: block out of range");
+  }
+  return nees(e.segment(offset, size), P.block(offset, offset, size, size));
+}
+
+FilterHealth assess_estimation_error(const Eigen::Ref<const Eigen::VectorXd>& e,
+                                     const Eigen::Ref<const Eigen::MatrixXd>& P,
+                                     double max_position_error) {
+  FilterHealth h;
+  if (!e.allFinite() || !P.allFinite()) {
+    h.status = FilterStatus::kNonFinite;
+    h.reason = "non-finite estimation error or covariance";
+  } else if (Eigen::LLT<Eigen::MatrixXd>(0.5 * (P + P.transpose())).info() != Eigen::Success) {
+    h.status = FilterStatus::kNotPositiveDefinite;
+    h.reason = "P not positive definite (LLT failed)";
+  } else if (e.segment<3>(state::kPos).norm() > max_position_error) {
+    h.status = FilterStatus::kBoundExceeded;
+    h.reason = "position error above bound";
+  }
+  return h;
+}
+
+}  // namespace navmc::filter

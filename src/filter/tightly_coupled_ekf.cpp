@@ -1,0 +1,72 @@
+#include "navmc/filter/tightly_coupled_ekf.hpp"
+
+#include "navmc/filter/tc_measurement_model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace navmc::filter {
+
+TightlyCoupledEkf::TightlyCoupledEkf(const FilterConfig& cfg, const EarthModel& earth,
+                                     const NavState& initial_estimate,
+                                     const InertialBiases& initial_biases,
+                                     const ClockState& initial_clock, const state::StateCov& P0)
+    : core_(cfg, earth, initial_estimate, initial_biases, initial_clock, P0) {}
+
+namespace {
+
+void record(UpdateResult& res, ScalarInnovation s, int prn, MeasurementKind kind) {
+  s.prn = prn;
+  s.kind = kind;
+  if (s.accepted) {
+    ++res.n_accepted;
+    res.nis += s.normalized * s.normalized;
+  } else {
+    ++res.n_rejected;
+  }
+  res.scalars.push_back(s);
+}
+
+}  // namespace
+
+UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
+  UpdateResult res;
+  res.n_satellites = static_cast<int>(epoch.sats.size());
+  if (epoch.sats.empty() || !core_.begin_update()) {
+    res.health = core_.health();
+    return res;
+  }
+  const FilterConfig& cfg = core_.config();
+  const bool use_rate = cfg.use_pseudorange_rate;
+  res.scalars.reserve(epoch.sats.size() * (use_rate ? 2 : 1));
+  // Every prediction uses the prior nominal state: the nominal state only changes in
+  // finish_update(), and the sequential innovations are formed against dx inside the core.
+  const NavState nav_prior = core_.nav();
+  const ClockState clock_prior = core_.clock();
+  for (const SatelliteObservation& sat : epoch.sats) {
+    if (!(sat.sigma_pseudorange > 0.0) || !std::isfinite(sat.sigma_pseudorange) ||
+        (use_rate && (!(sat.sigma_pseudorange_rate > 0.0) ||
+                      !std::isfinite(sat.sigma_pseudorange_rate)))) {
+      throw std::invalid_argument("SatelliteObservation sigma_pseudorange(_rate) must be > 0");
+    }
+    const SatellitePrediction p = predict_satellite(sat, nav_prior, clock_prior);
+    const double R_rho =
+        sat.sigma_pseudorange * sat.sigma_pseudorange * cfg.pseudorange_variance_scale;
+    record(res, core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),
+           sat.prn, MeasurementKind::kPseudorange);
+    if (use_rate) {
+      const double R_rate = sat.sigma_pseudorange_rate * sat.sigma_pseudorange_rate *
+                            cfg.pseudorange_rate_variance_scale;
+      record(res,
+             core_.process_scalar(p.H_pseudorange_rate, p.pseudorange_rate - sat.pseudorange_rate,
+                                  R_rate),
+             sat.prn, MeasurementKind::kPseudorangeRate);
+    }
+  }
+  core_.finish_update();
+  res.performed = true;
+  res.health = core_.health();
+  return res;
+}
+
+}  // namespace navmc::filter

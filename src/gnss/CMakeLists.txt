@@ -1,0 +1,12 @@
+target_sources(navmc_core PRIVATE
+  almanac.cpp
+  constellation.cpp
+  geometry.cpp
+  gnss_config.cpp
+  gnss_config_toml.cpp
+  gnss_simulator.cpp
+  lsq_solution.cpp
+  orbit.cpp
+  receiver_clock.cpp
+  signal_model.cpp
+  sky.cpp)

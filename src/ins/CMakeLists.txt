@@ -1,0 +1,1 @@
+target_sources(navmc_core PRIVATE strapdown.cpp)

@@ -1,0 +1,186 @@
+// The only code that reads scenario-level TOML keys; module tables are delegated to their own
+// loaders (trajectory, gnss, imu grade).
+#include "navmc/config/toml_table.hpp"
+#include "navmc/gnss/gnss_config_toml.hpp"
+#include "navmc/imu/imu_grade.hpp"
+#include "navmc/run/scenario.hpp"
+#include "navmc/trajectory/segment_trajectory_toml.hpp"
+#include "navmc/units.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace navmc {
+namespace {
+
+std::string resolve(const std::string& path, const std::string& base_dir) {
+  if (path.empty()) return path;
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || base_dir.empty()) return path;
+  return (std::filesystem::path(base_dir) / p).lexically_normal().string();
+}
+
+template <typename Enum, std::size_t N>
+Enum choice(const TomlTable& t, const std::string& key, Enum fallback,
+            const std::pair<const char*, Enum> (&options)[N]) {
+  if (!t.has(key)) return fallback;
+  const std::string v = t.get_string(key);
+  std::string known;
+  for (const auto& [name, value] : options) {
+    if (v == name) return value;
+    known += known.empty() ? std::string("\"") + name + "\"" : std::string(", \"") + name + "\"";
+  }
+  t.fail(key, "unknown value \"" + v + "\"; expected one of " + known);
+}
+
+void parse_trajectory(const TomlTable& t, double imu_rate, const std::string& base_dir,
+                      TrajectorySpec& spec) {
+  constexpr std::pair<const char*, TrajectorySource> kSources[] = {
+      {"segments", TrajectorySource::kSegments},
+      {"profile", TrajectorySource::kProfile},
+      {"stationary", TrajectorySource::kStationary}};
+  spec.source = choice(t, "source", TrajectorySource::kSegments, kSources);
+  if (t.has("imu_rate_hz")) t.fail("imu_rate_hz", "set the IMU rate once, as imu.rate_hz (Hz)");
+  switch (spec.source) {
+    case TrajectorySource::kSegments:
+      spec.segments = parse_segment_trajectory(t);  // calls t.finish()
+      spec.segments.imu_rate = imu_rate;
+      break;
+    case TrajectorySource::kProfile: {
+      spec.profile_file = resolve(t.get_string("profile_file"), base_dir);
+      if (!std::filesystem::exists(spec.profile_file))
+        t.fail("profile_file", "file not found: " + spec.profile_file);
+      t.finish();
+      break;
+    }
+    case TrajectorySource::kStationary: {
+      StationaryConfig& c = spec.stationary;
+      c.lat = t.get_double("lat_deg", 0.0) * units::kDeg;
+      c.lon = t.get_double("lon_deg", 0.0) * units::kDeg;
+      c.height = t.get_double("height_m", 0.0);
+      c.roll = t.get_double("roll_deg", 0.0) * units::kDeg;
+      c.pitch = t.get_double("pitch_deg", 0.0) * units::kDeg;
+      c.yaw = t.get_double("yaw_deg", 0.0) * units::kDeg;
+      c.duration = t.get_double("duration_s", c.duration);
+      c.imu_rate = imu_rate;
+      if (auto m = c.validate()) t.fail("source", *m);
+      t.finish();
+      break;
+    }
+  }
+}
+
+void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base) {
+  constexpr std::pair<const char*, Coupling> kCouplings[] = {
+      {"tight", Coupling::kTight}, {"loose", Coupling::kLoose}, {"ins-only", Coupling::kInsOnly}};
+  constexpr std::pair<const char*, InitMode> kInits[] = {{"truth", InitMode::kTruthPlusP0},
+                                                         {"lsq", InitMode::kLeastSquares}};
+  s.coupling = choice(t, "coupling", s.coupling, kCouplings);
+  s.init = choice(t, "init", s.init, kInits);
+  s.filter_imu_grade = t.get_string("imu_grade", s.filter_imu_grade);
+  filter::InitialSigmas& p0 = base.initial_sigma;
+  p0.position = t.get_double("position_sigma_m", p0.position);
+  p0.velocity = t.get_double("velocity_sigma_mps", p0.velocity);
+  p0.attitude = t.get_double("attitude_sigma_deg", p0.attitude / units::kDeg) * units::kDeg;
+  base.pseudorange_variance_scale = t.get_double("pseudorange_variance_scale", base.pseudorange_variance_scale);
+  base.pseudorange_rate_variance_scale =
+      t.get_double("pseudorange_rate_variance_scale", base.pseudorange_rate_variance_scale);
+  base.process_noise_scale = t.get_double("process_noise_scale", base.process_noise_scale);
+  base.gate_probability = t.get_double("gate_probability", base.gate_probability);
+  base.use_pseudorange_rate = t.get_bool("use_pseudorange_rate", base.use_pseudorange_rate);
+  base.covariance_interval_steps =
+      static_cast<int>(t.get_int("covariance_interval_steps", base.covariance_interval_steps));
+  base.divergence_position_sigma =
+      t.get_double("divergence_position_sigma_m", base.divergence_position_sigma);
+}
+
+}  // namespace
+
+Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir) {
+  Scenario s;
+  s.name = root.get_string("name", s.name);
+  s.description = root.get_string("description", s.description);
+  const long long seed = root.get_int("seed", static_cast<long long>(s.seed));
+  if (seed < 0) root.fail("seed", "must be >= 0");
+  s.seed = static_cast<std::uint64_t>(seed);
+
+  if (auto imu = root.find_table("imu")) {
+    s.imu_rate_hz = imu->get_double("rate_hz", s.imu_rate_hz);
+    if (!(s.imu_rate_hz > 0.0)) imu->fail("rate_hz", "must be > 0 (Hz)");
+    if (imu->has("grade") && imu->has("grade_file"))
+      imu->fail("grade_file", "give either grade or grade_file, not both");
+    if (imu->has("grade_file")) {
+      const std::string path = resolve(imu->get_string("grade_file"), base_dir);
+      s.imu = load_imu_grade_file(path);
+      s.imu_grade = path;
+    } else {
+      s.imu_grade = imu->get_string("grade", s.imu_grade);
+      try {
+        s.imu = imu_grade(s.imu_grade);
+      } catch (const std::exception& e) {
+        imu->fail("grade", e.what());
+      }
+    }
+    imu->finish();
+  } else {
+    s.imu = imu_grade(s.imu_grade);
+  }
+
+  if (auto traj = root.find_table("trajectory")) {
+    parse_trajectory(*traj, s.imu_rate_hz, base_dir, s.trajectory);
+  } else {
+    s.trajectory.segments = default_flight();
+    s.trajectory.segments.imu_rate = s.imu_rate_hz;
+  }
+
+  if (auto g = root.find_table("gnss")) {
+    s.gnss = gnss_config_from_toml(*g);
+    s.gnss.constellation.almanac_file = resolve(s.gnss.constellation.almanac_file, base_dir);
+  }
+
+  filter::FilterConfig base;
+  if (auto f = root.find_table("filter")) {
+    parse_filter(*f, s, base);
+    ImuErrorModel filter_imu = s.imu;
+    if (!s.filter_imu_grade.empty()) {
+      try {
+        filter_imu = imu_grade(s.filter_imu_grade);
+      } catch (const std::exception& e) {
+        f->fail("imu_grade", e.what());
+      }
+    }
+    s.filter = derive_filter_config(filter_imu, s.gnss, base);
+    if (auto m = s.filter.validate()) f->fail("coupling", "invalid filter settings: " + *m);
+    f->finish();
+  } else {
+    s.filter = derive_filter_config(s.imu, s.gnss, base);
+  }
+
+  if (auto r = root.find_table("record")) {
+    s.record.every_n_gps_epochs =
+        static_cast<int>(r->get_int("every_n_gps_epochs", s.record.every_n_gps_epochs));
+    if (s.record.every_n_gps_epochs < 1) r->fail("every_n_gps_epochs", "must be >= 1");
+    s.record.full_covariance = r->get_bool("full_covariance", s.record.full_covariance);
+    s.record.divergence_position_error =
+        r->get_double("divergence_position_error_m", s.record.divergence_position_error);
+    if (!(s.record.divergence_position_error > 0.0))
+      r->fail("divergence_position_error_m", "must be > 0 (m)");
+    r->finish();
+  }
+  root.finish();
+  if (auto m = s.validate()) throw ConfigError(root.source_name() + ": " + *m);
+  return s;
+}
+
+Scenario parse_scenario_string(const std::string& text, const std::string& name,
+                               const std::string& base_dir) {
+  return parse_scenario_table(TomlTable::parse_string(text, name), base_dir);
+}
+
+Scenario parse_scenario_file(const std::string& path) {
+  const TomlTable root = TomlTable::parse_file(path);
+  return parse_scenario_table(root, std::filesystem::path(path).parent_path().string());
+}
+
+}  // namespace navmc

@@ -1,0 +1,318 @@
+#include "navmc/run/single_run.hpp"
+
+#include "navmc/attitude/rotation.hpp"
+#include "navmc/config/toml_table.hpp"
+#include "navmc/filter/consistency.hpp"
+#include "navmc/filter/loosely_coupled_ekf.hpp"
+#include "navmc/filter/tightly_coupled_ekf.hpp"
+#include "navmc/gnss/gnss_simulator.hpp"
+#include "navmc/gnss/lsq_solution.hpp"
+#include "navmc/imu/imu_simulator.hpp"
+#include "navmc/random/philox_stream.hpp"
+#include "navmc/trajectory/profile_import.hpp"
+#include "navmc/units.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <variant>
+
+namespace navmc {
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kFailed: return "failed";
+  }
+  return "?";
+}
+
+PreparedScenario prepare_scenario(const Scenario& scenario, const EarthModel& earth) {
+  if (auto m = scenario.validate()) throw ConfigError("scenario '" + scenario.name + "': " + *m);
+  PreparedScenario p;
+  p.scenario = scenario;
+  switch (scenario.trajectory.source) {
+    case TrajectorySource::kSegments: {
+      SegmentTrajectoryConfig c = scenario.trajectory.segments;
+      c.imu_rate = scenario.imu_rate_hz;
+      p.truth = generate_segment_trajectory(earth, c);
+      break;
+    }
+    case TrajectorySource::kStationary: {
+      StationaryConfig c = scenario.trajectory.stationary;
+      c.imu_rate = scenario.imu_rate_hz;
+      p.truth = generate_stationary(earth, c);
+      break;
+    }
+    case TrajectorySource::kProfile: {
+      ProfileImportOptions o;
+      o.imu_rate = scenario.imu_rate_hz;
+      ProfileImport imp = import_profile_csv(earth, scenario.trajectory.profile_file, o);
+      p.truth = std::move(imp.trajectory);
+      p.profile_max_drift = imp.consistency.max_drift;
+      break;
+    }
+  }
+  if (auto m = scenario.gnss.validate_for_duration(p.truth.duration()))
+    throw ConfigError("scenario '" + scenario.name + "': gnss: " + *m);
+  p.imu_per_gps = scenario.gnss.imu_samples_per_epoch(scenario.imu_rate_hz);
+  p.constellation = make_constellation(scenario.gnss);
+  return p;
+}
+
+namespace {
+
+using filter::ClockState;
+using filter::InertialBiases;
+using state::StateCov;
+using state::StateVec;
+
+// One of the three navigators behind a common face, so the run loop is written once.
+class Navigator {
+ public:
+  using Impl = std::variant<filter::TightlyCoupledEkf, filter::LooselyCoupledEkf,
+                            filter::InsOnlyNavigator>;
+  Navigator(const Scenario& s, const EarthModel& earth, const NavState& nav0,
+            const ClockState& clock0, const StateCov& P0)
+      : impl_(make(s, earth, nav0, clock0, P0)) {}
+  static Impl make(const Scenario& s, const EarthModel& earth, const NavState& nav0,
+                   const ClockState& clock0, const StateCov& P0) {
+    const InertialBiases b0;  // the filter does not know the biases: estimate 0
+    switch (s.coupling) {
+      case Coupling::kLoose:
+        return Impl(std::in_place_type<filter::LooselyCoupledEkf>, s.filter, earth, nav0, b0,
+                    P0.topLeftCorner<15, 15>());
+      case Coupling::kInsOnly:
+        return Impl(std::in_place_type<filter::InsOnlyNavigator>, s.filter, earth, nav0, b0,
+                    P0.topLeftCorner<15, 15>());
+      case Coupling::kTight:
+        break;
+    }
+    return Impl(std::in_place_type<filter::TightlyCoupledEkf>, s.filter, earth, nav0, b0, clock0, P0);
+  }
+  int n_states() const { return std::holds_alternative<filter::TightlyCoupledEkf>(impl_) ? 17 : 15; }
+  void propagate(const ImuIncrement& imu) {
+    std::visit([&](auto& f) { f.propagate(imu); }, impl_);
+  }
+  filter::UpdateResult update(const GnssEpoch& epoch, const EarthModel& earth) {
+    filter::UpdateResult r;
+    if (auto* tc = std::get_if<filter::TightlyCoupledEkf>(&impl_)) return tc->update(epoch);
+    if (auto* lc = std::get_if<filter::LooselyCoupledEkf>(&impl_)) {
+      filter::PositionVelocityFix fix;
+      fix.t = epoch.t;
+      fix.n_satellites = static_cast<int>(epoch.sats.size());
+      if (fix.n_satellites >= filter::kMinSatellitesLc) {
+        const PositionSolution pos = solve_position(epoch.sats, lc->nav().r_eb_e, 0.0, {}, earth);
+        if (pos.status == LsqStatus::kOk) {
+          const VelocitySolution vel = solve_velocity(epoch.sats, pos.r_eb_e);
+          if (vel.status == LsqStatus::kOk) {
+            fix.valid = true;
+            fix.r_eb_e = pos.r_eb_e;
+            fix.v_eb_e = vel.v_eb_e;
+            fix.cov.setZero();
+            fix.cov.topLeftCorner<3, 3>() = pos.covariance.topLeftCorner<3, 3>();
+            fix.cov.bottomRightCorner<3, 3>() = vel.covariance.topLeftCorner<3, 3>();
+          }
+        }
+      }
+      return lc->update(fix);
+    }
+    std::get<filter::InsOnlyNavigator>(impl_).flush_covariance();
+    return r;
+  }
+  void flush() { std::visit([](auto& f) { f.flush_covariance(); }, impl_); }
+  const NavState& nav() const { return std::visit([](const auto& f) -> const NavState& { return f.nav(); }, impl_); }
+  const InertialBiases& biases() const {
+    return std::visit([](const auto& f) -> const InertialBiases& { return f.biases(); }, impl_);
+  }
+  ClockState clock() const {
+    if (auto* tc = std::get_if<filter::TightlyCoupledEkf>(&impl_)) return tc->clock();
+    return {};
+  }
+  StateCov P() const {
+    StateCov P = StateCov::Constant(std::numeric_limits<double>::quiet_NaN());
+    std::visit([&](const auto& f) {
+      using F = std::decay_t<decltype(f)>;
+      if constexpr (std::is_same_v<F, filter::TightlyCoupledEkf>) P = f.P();
+      else P.template topLeftCorner<15, 15>() = f.P();
+    }, impl_);
+    return P;
+  }
+  const filter::FilterHealth& health() const {
+    return std::visit([](const auto& f) -> const filter::FilterHealth& { return f.health(); }, impl_);
+  }
+
+ private:
+  Impl impl_;
+};
+
+// Initial estimate = truth + dx, dx ~ N(0, P0) drawn from the kInitialError stream (index = state).
+void draw_initial_error(const StateCov& P0, std::uint64_t seed, std::uint32_t run, StateVec& dx) {
+  const PhiloxStream s(seed, run, NoiseSource::kInitialError);
+  StateVec z;
+  for (int i = 0; i < state::kNx; ++i) z(i) = s.normal(static_cast<std::uint64_t>(i));
+  const Eigen::LLT<StateCov> llt(P0);
+  dx = llt.matrixL() * z;
+}
+
+NavState apply_error(const NavState& truth, const StateVec& dx) {
+  NavState nav = truth;
+  nav.r_eb_e += dx.segment<3>(state::kPos);
+  nav.v_eb_e += dx.segment<3>(state::kVel);
+  // C_hat = (I - [psi x]) C to first order; exp keeps it a rotation and matches
+  // estimation_error()'s e_psi = -log(C_hat C^T) exactly.
+  nav.C_b_e = exp_so3(-dx.segment<3>(state::kAtt)) * truth.C_b_e;
+  return nav;
+}
+
+Eigen::Vector3d attitude_error_rpy_deg(const Eigen::Matrix3d& C_n_e, const NavState& est,
+                                       const NavState& truth) {
+  const Euler e = dcm_to_euler(C_n_e.transpose() * est.C_b_e);
+  const Euler t = dcm_to_euler(C_n_e.transpose() * truth.C_b_e);
+  return Eigen::Vector3d(wrap_pi(e.roll - t.roll), e.pitch - t.pitch, wrap_pi(e.yaw - t.yaw)) /
+         units::kDeg;
+}
+
+constexpr std::array<std::pair<int, int>, kNeesBlocks> kBlocks = {{{state::kPos, 3},
+                                                                   {state::kVel, 3},
+                                                                   {state::kAtt, 3},
+                                                                   {state::kBa, 3},
+                                                                   {state::kBg, 3},
+                                                                   {state::kClkBias, 2}}};
+
+}  // namespace
+
+RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
+                     const EarthModel& earth) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Scenario& sc = prep.scenario;
+  const Trajectory& truth = prep.truth;
+  RunResult res;
+  res.seed = sc.seed;
+  res.run_index = run_index;
+  try {
+    ImuSimulator imu(sc.imu, sc.seed, run_index);
+    const bool needs_gnss = sc.coupling != Coupling::kInsOnly;
+    std::unique_ptr<GnssSimulator> gnss;
+    GnssEpoch epoch;
+    GnssEpochTruth epoch_truth;
+    gnss = std::make_unique<GnssSimulator>(sc.gnss, prep.constellation, sc.seed, run_index, earth);
+    gnss->simulate_epoch(truth.states[0], epoch, &epoch_truth);
+
+    const StateCov P0 = sc.filter.initial_covariance();
+    StateVec dx0;
+    draw_initial_error(P0, sc.seed, run_index, dx0);
+    NavState nav0 = apply_error(truth.states[0], dx0);
+    ClockState clock0{epoch_truth.clock_bias + dx0(state::kClkBias),
+                      epoch_truth.clock_drift + dx0(state::kClkDrift)};
+    if (sc.init == InitMode::kLeastSquares) {
+      const PositionSolution pos = solve_position(epoch.sats, Eigen::Vector3d::Zero(), 0.0, {}, earth);
+      if (pos.status != LsqStatus::kOk) {
+        res.status = RunStatus::kFailed;
+        res.reason = std::string("initial least-squares fix failed: ") + to_string(pos.status);
+        return res;
+      }
+      const VelocitySolution vel = solve_velocity(epoch.sats, pos.r_eb_e);
+      nav0.r_eb_e = pos.r_eb_e;
+      clock0.bias = pos.clock_bias;
+      if (vel.status == LsqStatus::kOk) {
+        nav0.v_eb_e = vel.v_eb_e;
+        clock0.drift = vel.clock_drift;
+      }
+    }
+    Navigator nav(sc, earth, nav0, clock0, P0);
+    res.n_states = nav.n_states();
+    const int n = res.n_states;
+
+    const std::size_t n_imu = truth.imu.size();
+    const int per_gps = prep.imu_per_gps;
+    long long sat_sum = 0;
+    res.min_satellites = std::numeric_limits<int>::max();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+
+    for (std::size_t k = 0;; ++k) {
+      // GPS epoch at IMU sample k (k = 0 is the initial epoch).
+      if (k % static_cast<std::size_t>(per_gps) == 0) {
+        const std::int64_t gps_k = static_cast<std::int64_t>(k) / per_gps;
+        const NavState& x = truth.states[k];
+        if (k > 0 && needs_gnss) gnss->simulate_epoch(x, epoch, &epoch_truth);
+        filter::UpdateResult upd;
+        if (needs_gnss) {
+          upd = nav.update(epoch, earth);
+        } else {
+          nav.flush();
+          epoch.sats.clear();
+          epoch.events = 0;
+        }
+        ++res.gps_epochs;
+        const int ns = static_cast<int>(epoch.sats.size());
+        sat_sum += ns;
+        res.min_satellites = std::min(res.min_satellites, ns);
+        res.max_satellites = std::max(res.max_satellites, ns);
+        if (upd.performed) ++res.updates;
+        res.measurements += upd.n_accepted + upd.n_rejected;
+        res.rejected += upd.n_rejected;
+
+        if (!nav.health().ok()) {
+          res.status = RunStatus::kDiverged;
+          res.reason = nav.health().reason;
+          break;
+        }
+        const InertialBiases b_true{imu.accel_bias(), imu.gyro_bias()};
+        const ClockState c_true{epoch_truth.clock_bias, epoch_truth.clock_drift};
+        StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
+        const StateCov P = nav.P();
+        if (n == 15) e.tail<2>().setConstant(nan);
+        const filter::FilterHealth h = filter::assess_estimation_error(
+            e.head(n), P.topLeftCorner(n, n), sc.record.divergence_position_error);
+        if (!h.ok()) {
+          res.status = RunStatus::kDiverged;
+          res.reason = h.reason;
+          break;
+        }
+        if (gps_k % sc.record.every_n_gps_epochs == 0 || k == n_imu) {
+          EpochRecord r;
+          r.t = x.t;
+          r.error = e;
+          r.sigma = P.diagonal().cwiseSqrt();
+          r.nees = filter::nees(e.head(n), P.topLeftCorner(n, n)).value_or(nan);
+          r.nees_dof = n;
+          for (int b = 0; b < kNeesBlocks; ++b) {
+            const auto [off, size] = kBlocks[static_cast<std::size_t>(b)];
+            r.block_nees[static_cast<std::size_t>(b)] =
+                off + size <= n ? filter::block_nees(e.head(n), P.topLeftCorner(n, n), off, size).value_or(nan)
+                                : nan;
+          }
+          r.nis = upd.nis;
+          r.nis_dof = upd.n_accepted;
+          r.n_satellites = ns;
+          r.n_rejected = upd.n_rejected;
+          r.events = epoch.events;
+          const Geodetic g = earth.ecef_to_geodetic(x.r_eb_e);
+          const Eigen::Matrix3d C_n_e = EarthModel::C_n_e(g.lat, g.lon);
+          r.pos_error_ned = C_n_e.transpose() * e.segment<3>(state::kPos);
+          r.vel_error_ned = C_n_e.transpose() * e.segment<3>(state::kVel);
+          r.att_error_rpy_deg = attitude_error_rpy_deg(C_n_e, nav.nav(), x);
+          r.innovations.reserve(upd.scalars.size());
+          for (const auto& s : upd.scalars)
+            r.innovations.push_back({s.prn, s.kind, static_cast<float>(s.normalized), s.accepted});
+          res.records.push_back(std::move(r));
+          if (sc.record.full_covariance) res.covariances.push_back(P);
+        }
+      }
+      if (k == n_imu) break;
+      nav.propagate(imu.measure(truth.imu[k]));
+    }
+    res.mean_satellites = res.gps_epochs > 0 ? static_cast<double>(sat_sum) / res.gps_epochs : 0.0;
+    if (res.gps_epochs == 0) res.min_satellites = 0;
+  } catch (const std::exception& ex) {
+    res.status = RunStatus::kFailed;
+    res.reason = ex.what();
+  }
+  res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace navmc

@@ -1,0 +1,208 @@
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+// GCC 12 false positives inside its own AVX-512 intrinsics when Eigen's GEMM is inlined with
+// -march=native (GCC PR 105593).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
+
+#include "dense_reference_filter.hpp"
+
+#include "navmc/attitude/rotation.hpp"
+#include "navmc/gnss/geometry.hpp"
+#include "navmc/ins/strapdown.hpp"
+#include "navmc/units.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <cmath>
+
+namespace navmc::filter::reference {
+
+namespace {
+
+constexpr int kN = 17;
+
+Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d S;
+  S << 0.0, -a(2), a(1), a(2), 0.0, -a(0), -a(1), a(0), 0.0;
+  return S;
+}
+
+}  // namespace
+
+Eigen::MatrixXd dense_error_dynamics(const FilterConfig& cfg, const EarthModel& earth,
+                                     const Eigen::Vector3d& r, const Eigen::Matrix3d& C,
+                                     const Eigen::Vector3d& f_e, bool numeric_gravity_gradient) {
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(kN, kN);
+  const Eigen::Matrix3d W = cross_matrix(Eigen::Vector3d(0.0, 0.0, earth.omega_ie()));
+  Eigen::Matrix3d Gamma;
+  if (numeric_gravity_gradient) {
+    const double h = 1.0;  // m; gravity curvature ~ 1e-12 1/(s^2 m) -> truncation << 1e-12 1/s^2
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d(j) = h;
+      Gamma.col(j) = (earth.gravity_ecef(r + d) - earth.gravity_ecef(r - d)) / (2.0 * h);
+    }
+  } else {
+    const double rn = r.norm();
+    Gamma = earth.params().GM / std::pow(rn, 5) *
+            (3.0 * r * r.transpose() - rn * rn * Eigen::Matrix3d::Identity());
+    Gamma -= W * W;  // centrifugal: g_c = -W W r
+  }
+  F.block(0, 3, 3, 3) = Eigen::Matrix3d::Identity();
+  F.block(3, 0, 3, 3) = Gamma;
+  F.block(3, 3, 3, 3) = -2.0 * W;
+  F.block(3, 6, 3, 3) = cross_matrix(f_e);
+  F.block(3, 9, 3, 3) = -C;
+  F.block(6, 6, 3, 3) = -W;
+  F.block(6, 12, 3, 3) = C;
+  const double beta_a = cfg.accel_bias.model == BiasModel::kGaussMarkov ? 1.0 / cfg.accel_bias.tau : 0.0;
+  const double beta_g = cfg.gyro_bias.model == BiasModel::kGaussMarkov ? 1.0 / cfg.gyro_bias.tau : 0.0;
+  for (int i = 0; i < 3; ++i) {
+    F(9 + i, 9 + i) = -beta_a;
+    F(12 + i, 12 + i) = -beta_g;
+  }
+  F(15, 16) = 1.0;
+  return F;
+}
+
+Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg) {
+  Eigen::VectorXd q(kN);
+  auto bias_psd = [](const BiasProcess& b) {
+    return b.model == BiasModel::kGaussMarkov ? 2.0 * b.sigma * b.sigma / b.tau : b.rw_psd;
+  };
+  q << 0, 0, 0, cfg.accel_vrw_psd, cfg.accel_vrw_psd, cfg.accel_vrw_psd, cfg.gyro_arw_psd,
+      cfg.gyro_arw_psd, cfg.gyro_arw_psd, bias_psd(cfg.accel_bias), bias_psd(cfg.accel_bias),
+      bias_psd(cfg.accel_bias), bias_psd(cfg.gyro_bias), bias_psd(cfg.gyro_bias),
+      bias_psd(cfg.gyro_bias), cfg.clock_sf, cfg.clock_sg;
+  return cfg.process_noise_scale * Eigen::MatrixXd(q.asDiagonal());
+}
+
+void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Qc, double T, Eigen::MatrixXd& Phi,
+              Eigen::MatrixXd& Qd) {
+  const Eigen::Index n = F.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  M.topLeftCorner(n, n) = -F * T;
+  M.topRightCorner(n, n) = Qc * T;
+  M.bottomRightCorner(n, n) = F.transpose() * T;
+  const Eigen::MatrixXd E = M.exp();
+  Phi = E.bottomRightCorner(n, n).transpose();
+  Qd = Phi * E.topRightCorner(n, n);
+  Qd = 0.5 * (Qd + Qd.transpose()).eval();
+}
+
+DenseMeasurements dense_tc_measurements(const FilterConfig& cfg, const GnssEpoch& epoch,
+                                        const NavState& nav, const ClockState& clock) {
+  const int per_sat = cfg.use_pseudorange_rate ? 2 : 1;
+  const int m = per_sat * static_cast<int>(epoch.sats.size());
+  DenseMeasurements out;
+  out.z.resize(m);
+  out.H = Eigen::MatrixXd::Zero(m, kN);
+  out.R.resize(m);
+  const double w = kOmegaIeGps;
+  const Eigen::Matrix3d W = cross_matrix(Eigen::Vector3d(0.0, 0.0, w));
+  int row = 0;
+  for (const SatelliteObservation& s : epoch.sats) {
+    const LineOfSight los = line_of_sight(s.r_ej_e, s.v_ej_e, nav.r_eb_e, nav.v_eb_e);
+    out.z(row) = los.range + clock.bias - s.pseudorange;
+    out.H.block(row, 0, 1, 3) = -los.u_bj_e.transpose();
+    out.H(row, 15) = 1.0;
+    out.R(row) = s.sigma_pseudorange * s.sigma_pseudorange * cfg.pseudorange_variance_scale;
+    ++row;
+    if (cfg.use_pseudorange_rate) {
+      // Satellite inertial velocity rotated into e(t_rx), receiver inertial velocity.
+      const double a = w * los.range / units::kSpeedOfLight;
+      Eigen::Matrix3d Cs;
+      Cs << std::cos(a), std::sin(a), 0.0, -std::sin(a), std::cos(a), 0.0, 0.0, 0.0, 1.0;
+      const Eigen::Vector3d rel = Cs * (s.v_ej_e + W * s.r_ej_e) - (nav.v_eb_e + W * nav.r_eb_e);
+      const Eigen::Matrix3d P_perp =
+          Eigen::Matrix3d::Identity() - los.u_bj_e * los.u_bj_e.transpose();
+      out.z(row) = los.range_rate + clock.drift - s.pseudorange_rate;
+      out.H.block(row, 0, 1, 3) =
+          -(rel.transpose() * P_perp) / los.range - los.u_bj_e.transpose() * W;
+      out.H.block(row, 3, 1, 3) = -los.u_bj_e.transpose();
+      out.H(row, 16) = 1.0;
+      out.R(row) = s.sigma_pseudorange_rate * s.sigma_pseudorange_rate *
+                   cfg.pseudorange_rate_variance_scale;
+      ++row;
+    }
+  }
+  return out;
+}
+
+DenseReferenceTc::DenseReferenceTc(const FilterConfig& cfg, const EarthModel& earth,
+                                   const NavState& nav0, const InertialBiases& biases0,
+                                   const ClockState& clock0, const Eigen::MatrixXd& P0,
+                                   Discretisation disc)
+    : cfg_(cfg), earth_(&earth), nav_(nav0), biases_(biases0), clock_(clock0), P_(P0),
+      dx_(Eigen::VectorXd::Zero(kN)), disc_(disc) {}
+
+void DenseReferenceTc::propagate(const ImuIncrement& measured) {
+  const double T = measured.dt;
+  ImuIncrement c = measured;
+  c.dv_ib_b -= biases_.b_a * T;
+  c.dtheta_ib_b -= biases_.b_g * T;
+  const NavState prev = nav_;
+  nav_ = strapdown_update(*earth_, nav_, c);
+  if (cfg_.accel_bias.model == BiasModel::kGaussMarkov) {
+    biases_.b_a *= std::exp(-T / cfg_.accel_bias.tau);
+  }
+  if (cfg_.gyro_bias.model == BiasModel::kGaussMarkov) {
+    biases_.b_g *= std::exp(-T / cfg_.gyro_bias.tau);
+  }
+  clock_.bias += clock_.drift * T;
+
+  const Eigen::Matrix3d C_mid = 0.5 * (prev.C_b_e + nav_.C_b_e);
+  const Eigen::MatrixXd F = dense_error_dynamics(cfg_, *earth_, nav_.r_eb_e, C_mid,
+                                                 C_mid * c.dv_ib_b / T, true);
+  const Eigen::MatrixXd Qc = dense_process_noise(cfg_);
+  Eigen::MatrixXd Phi, Qd;
+  if (disc_ == Discretisation::kVanLoan) {
+    van_loan(F, Qc, T, Phi, Qd);
+  } else {
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(kN, kN);
+    Phi = I + F * T + 0.5 * (F * T) * (F * T);
+    const Eigen::MatrixXd A = F * Qc + Qc * F.transpose();
+    Qd = Qc * T + A * (T * T / 2.0) + (F * A + A * F.transpose()) * (T * T * T / 6.0);
+  }
+  P_ = Phi * P_ * Phi.transpose() + Qd;
+}
+
+double DenseReferenceTc::update(const GnssEpoch& epoch, const std::vector<bool>& keep) {
+  dx_.setZero();
+  if (epoch.sats.empty()) return 0.0;
+  const DenseMeasurements all = dense_tc_measurements(cfg_, epoch, nav_, clock_);
+  std::vector<int> rows;
+  for (int i = 0; i < all.z.size(); ++i) {
+    if (keep.empty() || keep[static_cast<std::size_t>(i)]) rows.push_back(i);
+  }
+  const int m = static_cast<int>(rows.size());
+  if (m == 0) return 0.0;
+  Eigen::VectorXd z(m);
+  Eigen::MatrixXd H(m, kN);
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(m, m);
+  for (int i = 0; i < m; ++i) {
+    z(i) = all.z(rows[static_cast<std::size_t>(i)]);
+    H.row(i) = all.H.row(rows[static_cast<std::size_t>(i)]);
+    R(i, i) = all.R(rows[static_cast<std::size_t>(i)]);
+  }
+  const Eigen::MatrixXd S = H * P_ * H.transpose() + R;
+  const Eigen::MatrixXd K = P_ * H.transpose() * S.inverse();  // textbook form, explicit inverse
+  dx_ = K * z;
+  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(kN, kN) - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  const double nis = z.dot(S.llt().solve(z));
+
+  nav_.r_eb_e -= dx_.segment<3>(0);
+  nav_.v_eb_e -= dx_.segment<3>(3);
+  nav_.C_b_e = orthonormalize(exp_so3(dx_.segment<3>(6)) * nav_.C_b_e);
+  biases_.b_a -= dx_.segment<3>(9);
+  biases_.b_g -= dx_.segment<3>(12);
+  clock_.bias -= dx_(15);
+  clock_.drift -= dx_(16);
+  return nis;
+}
+
+}  // namespace navmc::filter::reference

@@ -1,0 +1,84 @@
+#pragma once
+/// @file
+/// Dense textbook reference of the 17-state tightly coupled EKF (Eigen::MatrixXd, explicit
+/// formulas, batch update) used to cross-check the production filter (fixed-size, sequential
+/// scalar Joseph updates). Written independently of src/filter: its own F, Qc, H.
+///
+///   propagation: x_hat via strapdown_update on bias-corrected increments (same as production),
+///                F per Groves-style ECEF error dynamics, Phi = I + F T + (F T)^2/2 and
+///                Q_d = Qc T + (F Qc + Qc F^T) T^2/2 + (F (F Qc + Qc F^T) + (F Qc + Qc F^T) F^T) T^3/6
+///                (or Van Loan's exact block exponential), P = Phi P Phi^T + Q_d.
+///   update:      z = h(x_hat) - y, S = H P H^T + R, K = P H^T S^-1, dx = K z,
+///                P = (I - K H) P (I - K H)^T + K R K^T, NIS = z^T S^-1 z, then feedback.
+/// Library target navmc_dense_reference (also linked by the benchmarks).
+
+#include "navmc/earth/earth_model.hpp"
+#include "navmc/filter/filter_config.hpp"
+#include "navmc/filter/filter_types.hpp"
+#include "navmc/gnss/observation.hpp"
+#include "navmc/ins/nav_state.hpp"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace navmc::filter::reference {
+
+/// How the reference discretises the continuous model.
+enum class Discretisation { kTaylor, kVanLoan };
+
+/// Textbook F (17x17) at position r_eb_e (m), mean attitude C_b_e and specific force f_ib_e (m/s^2,
+/// ECEF); gravity gradient by central differences of earth.gravity_ecef if numeric_gravity_gradient.
+Eigen::MatrixXd dense_error_dynamics(const FilterConfig& cfg, const EarthModel& earth,
+                                     const Eigen::Vector3d& r_eb_e, const Eigen::Matrix3d& C_b_e,
+                                     const Eigen::Vector3d& f_ib_e, bool numeric_gravity_gradient);
+
+/// Textbook Qc (17x17).
+Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg);
+
+/// Van Loan (1978): exp([[-F, Qc], [0, F^T]] T) = [[., Phi^-1 Qd], [0, Phi^T]].
+void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Qc, double T, Eigen::MatrixXd& Phi,
+              Eigen::MatrixXd& Qd);
+
+/// Batch TC measurement model: rows ordered as the production filter orders them (per satellite:
+/// pseudorange, then rate if use_rate).
+struct DenseMeasurements {
+  Eigen::VectorXd z;      ///< h(x_hat) - y
+  Eigen::MatrixXd H;      ///< m x 17
+  Eigen::VectorXd R;      ///< diagonal of R
+};
+DenseMeasurements dense_tc_measurements(const FilterConfig& cfg, const GnssEpoch& epoch,
+                                        const NavState& nav, const ClockState& clock);
+
+class DenseReferenceTc {
+ public:
+  DenseReferenceTc(const FilterConfig& cfg, const EarthModel& earth, const NavState& nav0,
+                   const InertialBiases& biases0, const ClockState& clock0,
+                   const Eigen::MatrixXd& P0, Discretisation disc = Discretisation::kTaylor);
+
+  /// One IMU step with covariance propagation over that step.
+  void propagate(const ImuIncrement& measured);
+
+  /// Batch update with all rows, or only those with keep[i] (same order as dense_tc_measurements)
+  /// when keep is non-empty. Returns the batch NIS of the used rows.
+  double update(const GnssEpoch& epoch, const std::vector<bool>& keep = {});
+
+  const NavState& nav() const { return nav_; }
+  const InertialBiases& biases() const { return biases_; }
+  const ClockState& clock() const { return clock_; }
+  const Eigen::MatrixXd& P() const { return P_; }
+  /// Error-state correction dx of the last update (before feedback).
+  const Eigen::VectorXd& last_correction() const { return dx_; }
+
+ private:
+  FilterConfig cfg_;
+  const EarthModel* earth_;
+  NavState nav_;
+  InertialBiases biases_;
+  ClockState clock_;
+  Eigen::MatrixXd P_;
+  Eigen::VectorXd dx_;
+  Discretisation disc_;
+};
+
+}  // namespace navmc::filter::reference

@@ -1,0 +1,4 @@
+# tests for trajectory
+add_navmc_test(NAME trajectory_trajectory_test SOURCES trajectory_test.cpp)
+add_navmc_test(NAME trajectory_segment_trajectory_test SOURCES segment_trajectory_test.cpp)
+add_navmc_test(NAME trajectory_profile_import_test SOURCES profile_import_test.cpp)
