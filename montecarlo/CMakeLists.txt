@@ -1,1 +1,18 @@
-# montecarlo layer (campaign driver) — see issue 5
+# montecarlo layer (campaign driver) — see issue 5 and montecarlo/SCHEMA.md.
+add_library(navmc_montecarlo STATIC
+  src/campaign.cpp
+  src/factors.cpp
+  src/accumulator.cpp
+  src/h5.cpp
+  src/results_file.cpp
+  src/results_digest.cpp
+  src/campaign_runner.cpp)
+target_include_directories(navmc_montecarlo PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(navmc_montecarlo PUBLIC navmc::core TBB::tbb PRIVATE navmc_options)
+if(TARGET HDF5::HDF5)
+  target_link_libraries(navmc_montecarlo PUBLIC HDF5::HDF5)
+else()
+  target_include_directories(navmc_montecarlo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(navmc_montecarlo PUBLIC ${HDF5_C_LIBRARIES})
+  target_compile_definitions(navmc_montecarlo PUBLIC ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
+endif()

@@ -1,7 +1,8 @@
-// GCC 12 emits a false -Wmaybe-uninitialized from its own AVX-512 intrinsics (_mm256_undefined_pd,
-// GCC PR 105593) when Eigen's blocked GEMM kernel is inlined with -march=native.
+// GCC 12 false positives inside its own AVX-512 intrinsics when Eigen's GEMM kernel is inlined
+// with -march=native (GCC PR 105593).
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 #include "navmc/filter/error_state_core.hpp"

@@ -1,7 +1,8 @@
-// GCC 12 emits a false -Wmaybe-uninitialized from its own AVX-512 intrinsics (_mm256_undefined_pd,
-// GCC PR 105593) when Eigen's blocked GEMM kernel is inlined with -march=native.
+// GCC 12 false positives inside its own AVX-512 intrinsics when Eigen's GEMM kernel is inlined
+// with -march=native (GCC PR 105593).
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 #include "navmc/filter/loosely_coupled_ekf.hpp"
@@ -39,12 +40,13 @@ UpdateResult LooselyCoupledEkf::update(const PositionVelocityFix& fix) {
   Vec6 z;
   z.head<3>() = core_.nav().r_eb_e - fix.r_eb_e;
   z.tail<3>() = core_.nav().v_eb_e - fix.v_eb_e;
-  Eigen::Matrix<double, 6, state::kNxInertial> H = Eigen::Matrix<double, 6, state::kNxInertial>::Zero();
+  using Mat6xN = Eigen::Matrix<double, 6, state::kNxInertial>;
+  Mat6xN H = Mat6xN::Zero();
   H.block<3, 3>(0, state::kPos).setIdentity();
   H.block<3, 3>(3, state::kVel).setIdentity();
   // Whitening with the lower Cholesky factor: L^-1 z, L^-1 H (triangular solves, no inverse).
   const Vec6 zw = llt.matrixL().solve(z);
-  const Eigen::Matrix<double, 6, state::kNxInertial> Hw = llt.matrixL().solve(H);
+  const Mat6xN Hw = llt.matrixL().solve(H);
   res.scalars.reserve(6);
   for (int i = 0; i < 6; ++i) {
     ScalarInnovation s = core_.process_scalar(Hw.row(i), zw(i), 1.0);

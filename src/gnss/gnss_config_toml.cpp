@@ -71,6 +71,9 @@ GnssConfig gnss_config_from_toml(const TomlTable& t) {
   c.rate_hz = t.get_double("gps_rate_hz", c.rate_hz);
   c.elevation_mask = t.get_double("elevation_mask_deg", c.elevation_mask / units::kDeg) * units::kDeg;
   c.dropout_probability = t.get_double("dropout_probability", c.dropout_probability);
+  constexpr std::pair<const char*, ReportedSigma> kReported[] = {{"tracking", ReportedSigma::kTracking},
+                                                                 {"uere", ReportedSigma::kUere}};
+  c.reported_sigma = get_choice(t, "reported_sigma", c.reported_sigma, kReported);
 
   TrackingConfig& tr = c.tracking;
   static const std::pair<const char*, TrackingNoiseModel> kModels[] = {

@@ -361,6 +361,20 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
     obs.pseudorange = s.range + tr.clock_bias - s.sat_clock_residual + s.iono + s.tropo + s.multipath +
                       s.code_noise;
     obs.pseudorange_rate = s.range_rate + tr.clock_drift + s.rate_noise;
+    if (config_.reported_sigma == ReportedSigma::kUere) {
+      const double cos_el = std::cos(s.elevation);
+      double var = sigma_rho * sigma_rho;
+      if (config_.satellite.enabled) var += config_.satellite.sigma * config_.satellite.sigma;
+      if (config_.iono.enabled)
+        var += config_.iono.sigma * config_.iono.sigma / (1.0 - kIonoObliquity * cos_el * cos_el);
+      if (config_.tropo.enabled)
+        var += config_.tropo.sigma * config_.tropo.sigma / (1.0 - kTropoObliquity * cos_el * cos_el);
+      if (config_.multipath.enabled) {
+        const double m = config_.multipath.sigma / std::sin(std::max(s.elevation, kMultipathMinElevation));
+        var += m * m;
+      }
+      sigma_rho = std::sqrt(var);
+    }
     obs.sigma_pseudorange = sigma_rho;
     obs.sigma_pseudorange_rate = sigma_rate;
     obs.cn0_dbhz = s.cn0_dbhz;

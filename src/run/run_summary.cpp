@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 
 namespace navmc {
 namespace {
@@ -29,6 +30,8 @@ RunSummary summarize_run(const RunResult& run) {
   Acc hor, cb, cd;
   double nees_sum = 0.0, nis_sum = 0.0;
   long nees_n = 0, nis_dof = 0;
+  std::array<double, kNeesBlocks> block_sum{};
+  std::array<long, kNeesBlocks> block_n{};
   for (const EpochRecord& r : run.records) {
     for (int i = 0; i < 3; ++i) {
       pos[i].add(r.pos_error_ned(i));
@@ -44,9 +47,17 @@ RunSummary summarize_run(const RunResult& run) {
       nees_sum += r.nees;
       ++nees_n;
     }
+    for (std::size_t b = 0; b < kNeesBlocks; ++b) {
+      if (std::isfinite(r.block_nees[b])) {
+        block_sum[b] += r.block_nees[b];
+        ++block_n[b];
+      }
+    }
     nis_sum += r.nis;
     nis_dof += r.nis_dof;
   }
+  for (std::size_t b = 0; b < kNeesBlocks; ++b)
+    s.mean_block_nees[b] = block_n[b] ? block_sum[b] / block_n[b] : std::numeric_limits<double>::quiet_NaN();
   for (int i = 0; i < 3; ++i) {
     s.pos_ned_m[i] = pos[i].stat();
     s.vel_ned_mps[i] = vel[i].stat();
@@ -82,18 +93,18 @@ std::string format_run_summary(const PreparedScenario& p, const RunResult& run) 
   line("");
   line(fmt::format("errors over {} recorded epochs (estimate - truth)      RMS        max", s.records));
   auto row3 = [&](const char* name, const char* unit, const std::array<ErrorStat, 3>& a,
-                  const char* axes) {
+                  const std::array<const char*, 3>& axes) {
     for (int i = 0; i < 3; ++i)
-      line(fmt::format("  {:<22} {:<2} ({:<9}) {:>12.4g} {:>10.4g}", name, std::string(1, axes[i]), unit,
+      line(fmt::format("  {:<25} ({:<9}) {:>12.4g} {:>10.4g}", fmt::format("{} {}", name, axes[i]), unit,
                        a[i].rms, a[i].max_abs));
   };
-  row3("position", "m", s.pos_ned_m, "NED");
+  row3("position", "m", s.pos_ned_m, {"north", "east", "down"});
   line(fmt::format("  {:<25} ({:<9}) {:>12.4g} {:>10.4g}", "horizontal position", "m", s.horizontal_m.rms,
                    s.horizontal_m.max_abs));
-  row3("velocity", "m/s", s.vel_ned_mps, "NED");
-  row3("attitude roll/pitch/yaw", "deg", s.att_rpy_deg, "rpy");
-  row3("accelerometer bias", "ug", s.accel_bias_ug, "xyz");
-  row3("gyro bias", "deg/h", s.gyro_bias_dph, "xyz");
+  row3("velocity", "m/s", s.vel_ned_mps, {"north", "east", "down"});
+  row3("attitude", "deg", s.att_rpy_deg, {"roll", "pitch", "yaw"});
+  row3("accel bias", "ug", s.accel_bias_ug, {"x", "y", "z"});
+  row3("gyro bias", "deg/h", s.gyro_bias_dph, {"x", "y", "z"});
   if (run.n_states == state::kNx) {
     line(fmt::format("  {:<25} ({:<9}) {:>12.4g} {:>10.4g}", "clock bias", "m", s.clock_bias_m.rms,
                      s.clock_bias_m.max_abs));
@@ -104,6 +115,12 @@ std::string format_run_summary(const PreparedScenario& p, const RunResult& run) 
   line(fmt::format("NEES          time-average {:.2f} for {} states (expected {} if consistent; one run "
                    "is only indicative, use a campaign for a verdict)",
                    s.mean_nees, s.nees_dof, s.nees_dof));
+  std::string blocks;
+  for (std::size_t b = 0; b < kNeesBlocks; ++b) {
+    if (std::isfinite(s.mean_block_nees[b]))
+      blocks += fmt::format("{}{} {:.2f}", blocks.empty() ? "" : ", ", kNeesBlockNames[b], s.mean_block_nees[b]);
+  }
+  line(fmt::format("              by block (expected 3; clock 2): {}", blocks));
   line(fmt::format("NIS           {:.3f} per degree of freedom (expected 1)", s.mean_nis_per_dof));
   line(fmt::format("satellites    min {} / mean {:.1f} / max {} over {} GPS epochs; {} updates", run.min_satellites,
                    run.mean_satellites, run.max_satellites, run.gps_epochs, run.updates));

@@ -102,7 +102,7 @@ Scenario default_scenario() {
   Scenario s;
   s.name = "default";
   s.description =
-      "Built-in 10-minute flight, tactical IMU, 24-slot GPS at 10 Hz, 30 s full outage at 300 s, "
+      "Built-in 6-minute flight, tactical IMU, 24-slot GPS at 10 Hz, 30 s full outage at 300 s, "
       "tightly coupled EKF matched to the truth models";
   s.trajectory.source = TrajectorySource::kSegments;
   s.trajectory.segments = default_flight();
@@ -119,7 +119,15 @@ Scenario default_scenario() {
   s.filter.initial_sigma.position = 5.0;
   s.filter.initial_sigma.velocity = 0.1;
   s.filter.initial_sigma.attitude = 1.0 * units::kDeg;
+  // A real receiver weights by its error budget, and the filter does not estimate the
+  // correlated GPS errors, so R carries them.
+  s.gnss.reported_sigma = ReportedSigma::kUere;
   s.filter = derive_filter_config(s.imu, s.gnss, s.filter);
+  // The tactical grade's scale-factor, misalignment, g-sensitivity and quantization errors are
+  // not states; Groves' tactical tuning (TC_KF_config: accel bias PSD 1e-7 m^2/s^5, gyro bias PSD
+  // 2e-12 rad^2/s^3) lets the bias states absorb them.
+  s.filter.accel_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, 1e-7};
+  s.filter.gyro_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, 2e-12};
   return s;
 }
 

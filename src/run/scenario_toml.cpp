@@ -71,7 +71,14 @@ void parse_trajectory(const TomlTable& t, double imu_rate, const std::string& ba
   }
 }
 
-void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base) {
+// Filter-only bias random walk (tuning that absorbs unmodelled sensor errors); applied after the
+// matched derivation, replacing its bias model.
+struct BiasTuning {
+  std::optional<double> accel_rw;  // m/s^2/sqrt(s)
+  std::optional<double> gyro_rw;   // rad/s/sqrt(s)
+};
+
+void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base, BiasTuning& tuning) {
   constexpr std::pair<const char*, Coupling> kCouplings[] = {
       {"tight", Coupling::kTight}, {"loose", Coupling::kLoose}, {"ins-only", Coupling::kInsOnly}};
   constexpr std::pair<const char*, InitMode> kInits[] = {{"truth", InitMode::kTruthPlusP0},
@@ -93,6 +100,19 @@ void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base) {
       static_cast<int>(t.get_int("covariance_interval_steps", base.covariance_interval_steps));
   base.divergence_position_sigma =
       t.get_double("divergence_position_sigma_m", base.divergence_position_sigma);
+  if (auto v = t.find_double("accel_bias_random_walk_ug_per_sqrt_s")) {
+    if (!(*v >= 0.0)) t.fail("accel_bias_random_walk_ug_per_sqrt_s", "must be >= 0 (ug/sqrt(s))");
+    tuning.accel_rw = *v * units::kMicroG;
+  }
+  if (auto v = t.find_double("gyro_bias_random_walk_dph_per_sqrt_s")) {
+    if (!(*v >= 0.0)) t.fail("gyro_bias_random_walk_dph_per_sqrt_s", "must be >= 0 ((deg/h)/sqrt(s))");
+    tuning.gyro_rw = *v * units::kDegPerHour;
+  }
+}
+
+void apply_bias_tuning(const BiasTuning& tuning, filter::FilterConfig& f) {
+  if (tuning.accel_rw) f.accel_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, *tuning.accel_rw * *tuning.accel_rw};
+  if (tuning.gyro_rw) f.gyro_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, *tuning.gyro_rw * *tuning.gyro_rw};
 }
 
 }  // namespace
@@ -141,7 +161,8 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
 
   filter::FilterConfig base;
   if (auto f = root.find_table("filter")) {
-    parse_filter(*f, s, base);
+    BiasTuning tuning;
+    parse_filter(*f, s, base, tuning);
     ImuErrorModel filter_imu = s.imu;
     if (!s.filter_imu_grade.empty()) {
       try {
@@ -151,6 +172,7 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
       }
     }
     s.filter = derive_filter_config(filter_imu, s.gnss, base);
+    apply_bias_tuning(tuning, s.filter);
     if (auto m = s.filter.validate()) f->fail("coupling", "invalid filter settings: " + *m);
     f->finish();
   } else {

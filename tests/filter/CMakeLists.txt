@@ -10,3 +10,4 @@ add_navmc_test(NAME filter_process_model_test SOURCES process_model_test.cpp
 add_navmc_test(NAME filter_tc_measurement_model_test SOURCES tc_measurement_model_test.cpp)
 add_navmc_test(NAME filter_tc_filter_test SOURCES tc_filter_test.cpp LIBS navmc_dense_reference)
 add_navmc_test(NAME filter_consistency_test SOURCES consistency_test.cpp)
+add_navmc_test(NAME filter_no_alloc_test SOURCES no_alloc_test.cpp)

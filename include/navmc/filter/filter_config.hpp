@@ -57,7 +57,8 @@ struct FilterConfig {
   /// Two-state clock model (gnss.md 2.5): Q11 = S_f T + S_g T^3/3, Q12 = S_g T^2/2, Q22 = S_g T.
   /// Default: low-quality TCXO, h0 = 2e-19 -> 8.988 e-3 m^2/s.
   double clock_sf = units::kSpeedOfLight * units::kSpeedOfLight * 2.0e-19 / 2.0;
-  /// Receiver clock random-walk-frequency PSD S_g with c^2 folded in (m^2/s^3): S_g = c^2 2 pi^2 h-2.
+  /// Receiver clock random-walk-frequency PSD S_g with c^2 folded in (m^2/s^3):
+  /// S_g = c^2 2 pi^2 h-2.
   /// Default: low-quality TCXO, h-2 = 2e-20 -> 3.548e-2 m^2/s^3.
   double clock_sg =
       units::kSpeedOfLight * units::kSpeedOfLight * 2.0 * units::kPi * units::kPi * 2.0e-20;

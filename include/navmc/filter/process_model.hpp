@@ -18,7 +18,8 @@
 ///
 /// Gamma = d g / d r is the gradient of normal gravity (gravitation + centrifugal), taken by
 /// central differences of EarthModel::gravity_ecef (step 10 m; error < 1e-12 1/s^2). A
-/// point-mass gradient would be ~1.6 % off in single entries (J2), which the Jacobian test resolves.
+/// point-mass gradient would be ~1.6 % off in single entries (J2), which the Jacobian test
+/// resolves.
 /// The filters cache Gamma and re-evaluate it after 1 km of motion (relative change < 5e-4).
 ///
 /// Discretisation over T (one IMU step or N accumulated steps):

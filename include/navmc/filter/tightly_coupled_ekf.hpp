@@ -21,7 +21,8 @@ class TightlyCoupledEkf {
   /// @param[in] initial_estimate navigation estimate at t0 (ECEF)
   /// @param[in] initial_biases   bias estimates (body; m/s^2, rad/s)
   /// @param[in] initial_clock    clock estimate (m, m/s)
-  /// @param[in] P0               initial error covariance (17x17, SPD), e.g. cfg.initial_covariance()
+  /// @param[in] P0               initial error covariance (17x17, SPD),
+  ///                             e.g. cfg.initial_covariance()
   TightlyCoupledEkf(const FilterConfig& cfg, const EarthModel& earth,
                     const NavState& initial_estimate, const InertialBiases& initial_biases,
                     const ClockState& initial_clock, const state::StateCov& P0);

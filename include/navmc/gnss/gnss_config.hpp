@@ -90,6 +90,15 @@ struct ClockConfig {
   bool enabled = true;               ///< key `clock_noise`: false gives a deterministic clock
 };
 
+/// What the receiver reports as the pseudorange 1-sigma (the filter's R comes from it).
+enum class ReportedSigma {
+  kTracking,  ///< tracking (white) noise only: exact for a filter that models every other term
+  /// UERE: tracking noise plus the stationary sigmas of every enabled correlated error at this
+  /// satellite's elevation, sigma^2 = s_track^2 + s_sat^2 + (F_I s_I)^2 + (F_T s_T)^2 + s_M(el)^2,
+  /// as a receiver's error budget would weight them (the filter does not estimate those errors).
+  kUere,
+};
+
 struct GnssConfig {
   ConstellationConfig constellation;
   GpsTime start_time{2082, 147456.0};  ///< keys `start_week`, `start_tow_s`: GPST at t = 0
@@ -105,6 +114,7 @@ struct GnssConfig {
   JammingConfig jamming;
   std::vector<OutageConfig> outages;  ///< `[[gnss.outage]]`
   double dropout_probability = 0.0;   ///< key `dropout_probability` per satellite per epoch
+  ReportedSigma reported_sigma = ReportedSigma::kTracking;  ///< key `reported_sigma` = "tracking" | "uere"
 
   /// Checks every field; the message names the TOML key and its unit.
   std::optional<std::string> validate() const;

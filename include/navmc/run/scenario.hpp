@@ -73,7 +73,7 @@ struct Scenario {
 filter::FilterConfig derive_filter_config(const ImuErrorModel& filter_imu, const GnssConfig& gnss,
                                           const filter::FilterConfig& base);
 
-/// Built-in scenario: a 10-minute generated flight (straight, turns, climb, descent,
+/// Built-in scenario: a 6-minute generated flight (straight, turns, climb, descent,
 /// acceleration) with the tactical IMU, nominal 24-satellite GPS at 10 Hz and a 30 s full outage
 /// at 300 s, tightly coupled filter matched to the truth.
 Scenario default_scenario();

@@ -1,0 +1,49 @@
+// The propagation hot path must not touch the heap (fixed-size Eigen only). Counts malloc calls
+// by interposing glibc's malloc in this test binary only.
+
+#include "navmc/filter/tightly_coupled_ekf.hpp"
+
+#include "filter_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstddef>
+
+extern "C" void* __libc_malloc(std::size_t n);  // glibc
+namespace {
+std::atomic<long> g_malloc_calls{0};
+}  // namespace
+extern "C" void* malloc(std::size_t n) {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+
+namespace navmc::filter {
+namespace {
+
+TEST(FilterHotPath, PropagateDoesNotAllocate) {
+  const FilterConfig cfg;
+  for (int interval : {1, 10}) {
+    FilterConfig c = cfg;
+    c.covariance_interval_steps = interval;
+    TightlyCoupledEkf ekf(c, EarthModel::wgs84(), test::nominal_nav(), test::nominal_biases(),
+                          ClockState{}, c.initial_covariance());
+    ImuIncrement imu;
+    imu.dt = 0.01;
+    imu.dv_ib_b = Eigen::Vector3d(0.01, 0.0, -0.0981);
+    imu.dtheta_ib_b = Eigen::Vector3d(1e-4, -2e-4, 5e-4);
+    ekf.propagate(imu);  // warm-up
+    const long before = g_malloc_calls.load();
+    for (int k = 0; k < 500; ++k) {
+      imu.t += imu.dt;
+      ekf.propagate(imu);
+    }
+    ekf.flush_covariance();
+    EXPECT_EQ(g_malloc_calls.load() - before, 0) << "interval " << interval;
+    EXPECT_TRUE(ekf.health().ok());
+  }
+}
+
+}  // namespace
+}  // namespace navmc::filter
