@@ -1,11 +1,105 @@
-// Placeholder registration, replaced by the owner of this subcommand in this session.
+// `navmc run CAMPAIGN.toml -o OUT.h5 [--threads N] [--runs N] [--resume | --force] [--quiet]`:
+// a Monte Carlo campaign into an HDF5 file (montecarlo/SCHEMA.md).
+//
+// Exit codes: 0 every run complete and ok; 3 complete but some runs diverged or failed;
+// 2 bad campaign / command line (nothing written); 1 runtime error; 128 + signal number
+// (130 SIGINT, 143 SIGTERM) when stopped by a signal — the file is closed valid and
+// `--resume` continues it.
 #include "commands.hpp"
 
+#include "navmc/config/toml_table.hpp"
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/campaign_runner.hpp"
+
+#include <fmt/format.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
 namespace navmc::app {
+namespace {
+
+// Signal handlers may only touch lock-free atomics: the campaign polls this flag.
+std::atomic<bool> g_stop{false};
+std::atomic<int> g_signal{0};
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop.load()) {  // second signal: give up at once
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_signal.store(sig);
+  g_stop.store(true);
+}
+
+void install_stop_handlers() {
+  struct sigaction sa{};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
 
 void add_run_command(CLI::App& app, CommandAction& action) {
-  CLI::App* sub = app.add_subcommand("run", "(being written)");
-  sub->callback([&action] { action = [] { return 1; }; });
+  struct Options {
+    std::string campaign_file;
+    std::string output;
+    int threads = 0;
+    long long runs = -1;
+    bool resume = false;
+    bool force = false;
+    bool quiet = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "Run a Monte Carlo campaign (base scenario x factor grid x N seeded runs) into HDF5");
+  sub->add_option("campaign", opt->campaign_file, "Campaign TOML file (see montecarlo/campaigns/)")
+      ->required();
+  sub->add_option("-o,--output", opt->output, "Output HDF5 file (schema: montecarlo/SCHEMA.md)")
+      ->required();
+  sub->add_option("--threads", opt->threads, "Worker threads (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--runs", opt->runs, "Runs per cell (overrides the campaign's `runs`)");
+  CLI::Option* resume =
+      sub->add_flag("--resume", opt->resume, "Continue an interrupted campaign in OUT.h5");
+  sub->add_flag("--force", opt->force, "Overwrite an existing OUT.h5")->excludes(resume);
+  sub->add_flag("-q,--quiet", opt->quiet, "No progress line (the final summary is still printed)");
+  sub->callback([opt, &action] {
+    action = [opt] {
+      mc::Campaign campaign = mc::parse_campaign_file(opt->campaign_file);
+      if (opt->runs != -1) {
+        if (opt->runs < 1 || opt->runs > 0xFFFFFFFFLL)
+          throw ConfigError(fmt::format("--runs {}: must be >= 1", opt->runs));
+        campaign.runs = static_cast<std::uint32_t>(opt->runs);
+      }
+      mc::RunOptions ro;
+      ro.output_path = opt->output;
+      ro.threads = opt->threads;
+      ro.resume = opt->resume;
+      ro.force = opt->force;
+      ro.stop = &g_stop;
+      ro.progress = (!opt->quiet && isatty(STDERR_FILENO)) ? stderr : nullptr;
+      if (!opt->quiet)
+        std::fprintf(stderr, "navmc run: campaign '%s': %zu cells x %u runs -> %s\n",
+                     campaign.name.c_str(), campaign.cells.size(), campaign.runs, opt->output.c_str());
+      install_stop_handlers();
+      const mc::CampaignOutcome out = mc::run_campaign(campaign, ro);
+      std::fputs(mc::format_summary(out).c_str(), stdout);
+      std::fflush(stdout);
+      if (!out.complete && g_stop.load()) return 128 + g_signal.load();
+      if (!out.complete) return 1;
+      return out.diverged() + out.failed() > 0 ? 3 : 0;
+    };
+  });
 }
 
 }  // namespace navmc::app

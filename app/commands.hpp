@@ -18,5 +18,7 @@ void add_simulate_command(CLI::App& app, CommandAction& action);      // cmd_sim
 void add_run_command(CLI::App& app, CommandAction& action);           // cmd_run.cpp
 void add_characterize_command(CLI::App& app, CommandAction& action);  // cmd_characterize.cpp
 void add_export_rinex_command(CLI::App& app, CommandAction& action);  // cmd_export_rinex.cpp
+void add_analyze_command(CLI::App& app, CommandAction& action);       // cmd_analyze.cpp
+void add_check_command(CLI::App& app, CommandAction& action);         // cmd_analyze.cpp
 
 }  // namespace navmc::app

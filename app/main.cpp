@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   navmc::app::CommandAction action;
   navmc::app::add_simulate_command(app, action);
   navmc::app::add_run_command(app, action);
+  navmc::app::add_analyze_command(app, action);
+  navmc::app::add_check_command(app, action);
   navmc::app::add_characterize_command(app, action);
   navmc::app::add_export_rinex_command(app, action);
   try {

@@ -65,12 +65,15 @@ void ErrorStateCore<Nx>::propagate(const ImuIncrement& measured) {
   nav_ = strapdown_update(*earth_, nav_, corrected);
 
   // Estimates follow the mean bias dynamics so that the error obeys d(db)/dt = -beta db + w.
-  if (cfg_.accel_bias.model == BiasModel::kGaussMarkov) {
-    biases_.b_a *= std::exp(-dt / cfg_.accel_bias.tau);
+  if (dt != decay_dt_) {  // the IMU rate is normally constant: two exp() per rate change only
+    decay_dt_ = dt;
+    decay_a_ = cfg_.accel_bias.model == BiasModel::kGaussMarkov ? std::exp(-dt / cfg_.accel_bias.tau)
+                                                                : 1.0;
+    decay_g_ = cfg_.gyro_bias.model == BiasModel::kGaussMarkov ? std::exp(-dt / cfg_.gyro_bias.tau)
+                                                               : 1.0;
   }
-  if (cfg_.gyro_bias.model == BiasModel::kGaussMarkov) {
-    biases_.b_g *= std::exp(-dt / cfg_.gyro_bias.tau);
-  }
+  if (cfg_.accel_bias.model == BiasModel::kGaussMarkov) biases_.b_a *= decay_a_;
+  if (cfg_.gyro_bias.model == BiasModel::kGaussMarkov) biases_.b_g *= decay_g_;
   if constexpr (kHasClock) clock_.bias += clock_.drift * dt;
 
   const Eigen::Matrix3d C_mid = 0.5 * (C_prev + nav_.C_b_e);
@@ -89,10 +92,9 @@ void ErrorStateCore<Nx>::flush_covariance() {
   lp.C_b_e = acc_C_dt_ / acc_T_;
   lp.f_ib_e = acc_C_dv_ / acc_T_;
   lp.gravity_gradient = gravity_gradient_.at(*earth_, nav_.r_eb_e);
-  const Cov F = error_dynamics(cfg_, *earth_, lp).template topLeftCorner<Nx, Nx>();
-  const Discretized<Nx> d = discretize<Nx>(F, Qc_, acc_T_);
-  P_ = d.Phi * P_ * d.Phi.transpose() + d.Qd;
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  // Block-structured Phi P Phi^T + Q_d (process_model.hpp); same result as
+  // discretize(error_dynamics(), Qc, T) to rounding, exactly symmetric, ~10x fewer operations.
+  propagate_covariance<Nx>(cfg_, *earth_, lp, acc_T_, P_);
   P_time_ = nav_.t;
   acc_steps_ = 0;
   acc_T_ = 0.0;
@@ -111,10 +113,24 @@ bool ErrorStateCore<Nx>::begin_update() {
 
 template <int Nx>
 ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, double R) {
+  // TC rows have 4 (pseudorange) or 7 (rate) non-zeros out of 17: gather them once, so P H^T,
+  // H P H^T and H dx cost O(nnz Nx) instead of O(Nx^2).
+  int nz[Nx];
+  int m = 0;
+  for (int j = 0; j < Nx; ++j) {
+    if (H(j) != 0.0) nz[m++] = j;
+  }
   ScalarInnovation out;
-  const Vec PHt = P_ * H.transpose();
-  const double S = H.dot(PHt) + R;
-  const double nu = z - H.dot(dx_);
+  Vec PHt = Vec::Zero();
+  double Hdx = 0.0;
+  for (int t = 0; t < m; ++t) {
+    PHt += P_.col(nz[t]) * H(nz[t]);
+    Hdx += H(nz[t]) * dx_(nz[t]);
+  }
+  double HPHt = 0.0;
+  for (int t = 0; t < m; ++t) HPHt += H(nz[t]) * PHt(nz[t]);
+  const double S = HPHt + R;
+  const double nu = z - Hdx;
   out.innovation = nu;
   out.variance = S;
   if (!(S > 0.0) || !std::isfinite(S) || !std::isfinite(nu)) {
@@ -130,10 +146,12 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
 
   const Vec K = PHt / S;
   dx_ += K * nu;
-  // Joseph form (I - K H) P (I - K H)^T + K R K^T, in O(Nx^2) for a scalar measurement.
-  const Cov A = P_ - K * PHt.transpose();  // (I - K H) P, using H P = (P H^T)^T
-  const Vec AHt = A * H.transpose();
-  P_ = A - AHt * K.transpose() + (R * K) * K.transpose();
+  // Joseph form (I - K H) P (I - K H)^T + K R K^T expanded with p = P H^T, S = H p + R:
+  //   = P - K p^T - p K^T + S K K^T = P + K (S K - p)^T - p K^T,
+  // algebraically the Joseph form for any gain K (so insensitive to rounding in K to first
+  // order), in one O(Nx^2) pass over P. Symmetrised in finish_update().
+  const Vec w = S * K - PHt;
+  for (int j = 0; j < Nx; ++j) P_.col(j) += w(j) * K - K(j) * PHt;
   return out;
 }
 
@@ -154,16 +172,45 @@ void ErrorStateCore<Nx>::finish_update() {
   check_health(true);
 }
 
+namespace {
+
+// Cholesky P = L L^T on a copy, fixed size and plain loops (Eigen's LLT goes through its
+// dynamic-size kernels here). Same criterion as Eigen::LLT: fails on a pivot <= 0 or NaN.
+template <int N>
+bool cholesky_succeeds(const Eigen::Matrix<double, N, N>& P) {
+  alignas(64) double L[N * N];  // column-major, lower triangle used
+  for (int i = 0; i < N * N; ++i) L[i] = P.data()[i];
+  for (int k = 0; k < N; ++k) {
+    double* __restrict ck = L + k * N;
+    const double d = ck[k];
+    if (!(d > 0.0)) return false;
+    const double l = std::sqrt(d);
+    ck[k] = l;
+    const double inv = 1.0 / l;
+    for (int i = k + 1; i < N; ++i) ck[i] *= inv;
+    for (int j = k + 1; j < N; ++j) {
+      double* __restrict cj = L + j * N;
+      const double f = ck[j];
+      for (int i = j; i < N; ++i) cj[i] -= f * ck[i];
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 template <int Nx>
 void ErrorStateCore<Nx>::check_health(bool factorize) {
   if (!health_.ok()) return;
-  if (!P_.allFinite() || !nav_.r_eb_e.allFinite() || !nav_.v_eb_e.allFinite() ||
+  // One vectorised sum instead of 289 element tests: any NaN or Inf in P makes it non-finite (a
+  // sum of finite entries overflows only for entries near 1e306, far past any divergence bound).
+  if (!std::isfinite(P_.sum()) || !nav_.r_eb_e.allFinite() || !nav_.v_eb_e.allFinite() ||
       !nav_.C_b_e.allFinite() || !biases_.b_a.allFinite() || !biases_.b_g.allFinite() ||
       !std::isfinite(clock_.bias) || !std::isfinite(clock_.drift)) {
     set_failure(FilterStatus::kNonFinite, "non-finite state or covariance");
     return;
   }
-  if (factorize && P_.llt().info() != Eigen::Success) {
+  if (factorize && !cholesky_succeeds<Nx>(P_)) {
     set_failure(FilterStatus::kNotPositiveDefinite, "P not positive definite (LLT failed)");
     return;
   }

@@ -9,4 +9,9 @@ target_sources(navmc_core PRIVATE
   orbit.cpp
   receiver_clock.cpp
   signal_model.cpp
-  sky.cpp)
+  sky.cpp
+  rinex_common.cpp
+  rinex_ephemeris.cpp
+  rinex_nav.cpp
+  rinex_obs.cpp
+  rinex_export.cpp)

@@ -1,6 +1,8 @@
 #include "navmc/gnss/gnss_config.hpp"
 
 #include "navmc/gnss/almanac.hpp"
+#include "navmc/gnss/rinex_common.hpp"
+#include "navmc/gnss/rinex_nav.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,6 +38,7 @@ const char* to_string(ConstellationKind kind) {
     case ConstellationKind::kWalker: return "walker";
     case ConstellationKind::kYuma: return "yuma";
     case ConstellationKind::kSem: return "sem";
+    case ConstellationKind::kRinexNav: return "rinex";
   }
   return "?";
 }
@@ -74,6 +77,9 @@ std::optional<std::string> GnssConfig::validate() const {
       constellation.almanac_file.empty()) {
     return std::string("almanac_file must be given for constellation = \"") +
            to_string(constellation.kind) + "\"";
+  }
+  if (constellation.kind == ConstellationKind::kRinexNav && constellation.rinex_nav_file.empty()) {
+    return "rinex_nav_file must be given for constellation = \"rinex\"";
   }
   if (start_time.week < 0 || start_time.week > 100000) {
     return "start_week must be a full GPS week >= 0, got " + std::to_string(start_time.week);
@@ -200,6 +206,11 @@ Constellation make_constellation(const GnssConfig& config) {
       return read_almanac_file(config.constellation.almanac_file, "yuma", config.start_time.week);
     case ConstellationKind::kSem:
       return read_almanac_file(config.constellation.almanac_file, "sem", config.start_time.week);
+    case ConstellationKind::kRinexNav: {
+      const std::string& path = config.constellation.rinex_nav_file;
+      return constellation_from_rinex_nav(read_rinex_nav_file(path),
+                                          add_seconds(config.start_time, config.epoch_offset), path);
+    }
   }
   throw std::invalid_argument("unknown constellation kind");
 }

@@ -48,9 +48,11 @@ GnssConfig gnss_config_from_toml(const TomlTable& t) {
   GnssConfig c;
   static const std::pair<const char*, ConstellationKind> kKinds[] = {
       {"gps24", ConstellationKind::kGps24}, {"walker", ConstellationKind::kWalker},
-      {"yuma", ConstellationKind::kYuma}, {"sem", ConstellationKind::kSem}};
+      {"yuma", ConstellationKind::kYuma}, {"sem", ConstellationKind::kSem},
+      {"rinex", ConstellationKind::kRinexNav}};
   c.constellation.kind = get_choice(t, "constellation", c.constellation.kind, kKinds);
   c.constellation.almanac_file = t.get_string("almanac_file", c.constellation.almanac_file);
+  c.constellation.rinex_nav_file = t.get_string("rinex_nav_file", c.constellation.rinex_nav_file);
   if (auto w = t.find_table("walker")) {
     WalkerParams& p = c.constellation.walker;
     p.n_satellites = get_int32(*w, "n_satellites", p.n_satellites);

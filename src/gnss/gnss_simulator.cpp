@@ -187,6 +187,13 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
   const TrackingConfig& tc = config_.tracking;
   const double mask = config_.elevation_mask;
   const double reacq_level = tc.loss_threshold_dbhz + tc.reacquisition_hysteresis_db;
+  // Pre-screen without asin/atan2: sin(elevation) = up . u. Only a clear margin (1e-9, far
+  // above the ~1e-16 rounding of either form) decides here; the rare case near the threshold
+  // falls back to elevation_azimuth(), so the decisions, and every result, are unchanged.
+  const double prescreen = mask - kVisibilityMargin;
+  const double sin_prescreen = std::sin(prescreen);
+  const Eigen::Vector3d up_e = -C_n_e.col(2);
+  constexpr double kSinMargin = 1e-9;
 
   for (std::size_t i = 0; i < constellation_.satellites.size(); ++i) {
     const OrbitElements& el = constellation_.satellites[i];
@@ -196,7 +203,11 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
     double tau = kApproxLightTime;
     SatelliteState sv = evaluate_orbit(el, tk0_[i] + t - tau);
     const Eigen::Vector3d u0 = (sv.r_ej_e - truth.r_eb_e).normalized();
-    if (elevation_azimuth(C_n_e, u0).elevation < mask - kVisibilityMargin) {
+    const double sin_el0 = up_e.dot(u0);
+    const bool below = sin_el0 < sin_prescreen - kSinMargin ||
+                       (sin_el0 <= sin_prescreen + kSinMargin &&
+                        elevation_azimuth(C_n_e, u0).elevation < prescreen);
+    if (below) {
       st.locked = false;
       st.above_since = -1.0;
       continue;

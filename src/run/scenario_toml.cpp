@@ -7,6 +7,7 @@
 #include "navmc/trajectory/segment_trajectory_toml.hpp"
 #include "navmc/units.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -86,20 +87,30 @@ void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base, B
   s.coupling = choice(t, "coupling", s.coupling, kCouplings);
   s.init = choice(t, "init", s.init, kInits);
   s.filter_imu_grade = t.get_string("imu_grade", s.filter_imu_grade);
+  // Each value is checked where it is read, so the message names its own key and line.
+  auto positive = [&](const char* key, double fallback, const char* unit) {
+    const double v = t.get_double(key, fallback);
+    if (!(v > 0.0 && std::isfinite(v))) t.fail(key, std::string("must be finite and > 0 (") + unit + ")");
+    return v;
+  };
   filter::InitialSigmas& p0 = base.initial_sigma;
-  p0.position = t.get_double("position_sigma_m", p0.position);
-  p0.velocity = t.get_double("velocity_sigma_mps", p0.velocity);
-  p0.attitude = t.get_double("attitude_sigma_deg", p0.attitude / units::kDeg) * units::kDeg;
-  base.pseudorange_variance_scale = t.get_double("pseudorange_variance_scale", base.pseudorange_variance_scale);
+  p0.position = positive("position_sigma_m", p0.position, "m");
+  p0.velocity = positive("velocity_sigma_mps", p0.velocity, "m/s");
+  p0.attitude = positive("attitude_sigma_deg", p0.attitude / units::kDeg, "deg") * units::kDeg;
+  base.pseudorange_variance_scale =
+      positive("pseudorange_variance_scale", base.pseudorange_variance_scale, "-");
   base.pseudorange_rate_variance_scale =
-      t.get_double("pseudorange_rate_variance_scale", base.pseudorange_rate_variance_scale);
-  base.process_noise_scale = t.get_double("process_noise_scale", base.process_noise_scale);
+      positive("pseudorange_rate_variance_scale", base.pseudorange_rate_variance_scale, "-");
+  base.process_noise_scale = positive("process_noise_scale", base.process_noise_scale, "-");
   base.gate_probability = t.get_double("gate_probability", base.gate_probability);
+  if (!(base.gate_probability >= 0.0 && base.gate_probability < 1.0))
+    t.fail("gate_probability", "must be in [0, 1) (probability; 0 disables the gate)");
   base.use_pseudorange_rate = t.get_bool("use_pseudorange_rate", base.use_pseudorange_rate);
   base.covariance_interval_steps =
       static_cast<int>(t.get_int("covariance_interval_steps", base.covariance_interval_steps));
+  if (base.covariance_interval_steps < 1) t.fail("covariance_interval_steps", "must be >= 1 (IMU steps)");
   base.divergence_position_sigma =
-      t.get_double("divergence_position_sigma_m", base.divergence_position_sigma);
+      positive("divergence_position_sigma_m", base.divergence_position_sigma, "m");
   if (auto v = t.find_double("accel_bias_random_walk_ug_per_sqrt_s")) {
     if (!(*v >= 0.0)) t.fail("accel_bias_random_walk_ug_per_sqrt_s", "must be >= 0 (ug/sqrt(s))");
     tuning.accel_rw = *v * units::kMicroG;
@@ -157,6 +168,7 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
   if (auto g = root.find_table("gnss")) {
     s.gnss = gnss_config_from_toml(*g);
     s.gnss.constellation.almanac_file = resolve(s.gnss.constellation.almanac_file, base_dir);
+    s.gnss.constellation.rinex_nav_file = resolve(s.gnss.constellation.rinex_nav_file, base_dir);
   }
 
   filter::FilterConfig base;
@@ -173,7 +185,8 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
     }
     s.filter = derive_filter_config(filter_imu, s.gnss, base);
     apply_bias_tuning(tuning, s.filter);
-    if (auto m = s.filter.validate()) f->fail("coupling", "invalid filter settings: " + *m);
+    // Fallback for derived values that no single key controls.
+    if (auto m = s.filter.validate()) f->fail(f->keys().empty() ? "coupling" : f->keys().front(), "invalid filter settings: " + *m);
     f->finish();
   } else {
     s.filter = derive_filter_config(s.imu, s.gnss, base);

@@ -195,10 +195,9 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
   try {
     ImuSimulator imu(sc.imu, sc.seed, run_index);
     const bool needs_gnss = sc.coupling != Coupling::kInsOnly;
-    std::unique_ptr<GnssSimulator> gnss;
     GnssEpoch epoch;
     GnssEpochTruth epoch_truth;
-    gnss = std::make_unique<GnssSimulator>(sc.gnss, prep.constellation, sc.seed, run_index, earth);
+    auto gnss = std::make_unique<GnssSimulator>(sc.gnss, prep.constellation, sc.seed, run_index, earth);
     gnss->simulate_epoch(truth.states[0], epoch, &epoch_truth);
 
     const StateCov P0 = sc.filter.initial_covariance();
@@ -237,14 +236,14 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
       if (k % static_cast<std::size_t>(per_gps) == 0) {
         const std::int64_t gps_k = static_cast<std::int64_t>(k) / per_gps;
         const NavState& x = truth.states[k];
-        if (k > 0 && needs_gnss) gnss->simulate_epoch(x, epoch, &epoch_truth);
+        // INS-only runs simulate the receiver too (its outage flags and clock truth line up with
+        // the aided runs of the same cell), they just never use it.
+        if (k > 0) gnss->simulate_epoch(x, epoch, &epoch_truth);
         filter::UpdateResult upd;
         if (needs_gnss) {
           upd = nav.update(epoch, earth);
         } else {
           nav.flush();
-          epoch.sats.clear();
-          epoch.events = 0;
         }
         ++res.gps_epochs;
         const int ns = static_cast<int>(epoch.sats.size());

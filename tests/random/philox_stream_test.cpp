@@ -2,13 +2,20 @@
 // Statistical bounds are derived from the sample size N (stated per test), fixed seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "navmc/random/philox_stream.hpp"
 
 namespace navmc {
 namespace {
+
+// normal(0), normal(1), normal(12345) of stream (2026, 1, kInitialError, 0).
+constexpr double kPinnedNormal0 = -1.0650229938667541;
+constexpr double kPinnedNormal1 = -0.9510594580609355;
+constexpr double kPinnedNormal12345 = -1.1485573208438344;
 
 TEST(PhiloxStream, DrawIsPureFunctionOfItsCoordinates) {
   const PhiloxStream a(123456789012345ULL, 7, NoiseSource::kGnssCode, 12);
@@ -62,6 +69,53 @@ TEST(PhiloxStream, PinnedValuesGuardTheContract) {
   box_muller(to_open_unit(w0), to_open_unit(w1), z0, z1);
   EXPECT_EQ(s.normal(0), z0);
   EXPECT_EQ(s.normal(1), z1);
+  // Values of this transform (own log/sincos kernels), pinned to 1e-15: a change of the
+  // transform or of the counter layout changes every campaign and must be deliberate.
+  EXPECT_NEAR(s.normal(0), kPinnedNormal0, 1e-15);
+  EXPECT_NEAR(s.normal(1), kPinnedNormal1, 1e-15);
+  EXPECT_NEAR(s.normal(12345), kPinnedNormal12345, 1e-15);
+}
+
+TEST(PhiloxStream, VectorisedPhiloxEqualsRandom123) {
+  // raw_blocks() is a separate (vectorised) Philox4x32-10; it must equal Random123 bitwise,
+  // including across the 2^32 carry of the block counter.
+  const PhiloxStream s(0x0123456789abcdefULL, 42, NoiseSource::kImuGyroWhite, 5);
+  for (std::uint64_t first : {0ULL, 1ULL, 1000ULL, (1ULL << 32) - 3, (1ULL << 40) + 7}) {
+    std::uint64_t w0[PhiloxStream::kBlocksPerKernel], w1[PhiloxStream::kBlocksPerKernel];
+    s.raw_blocks(first, w0, w1);
+    for (int l = 0; l < PhiloxStream::kBlocksPerKernel; ++l) {
+      std::uint64_t r0, r1;
+      s.raw_block(first + static_cast<std::uint64_t>(l), r0, r1);
+      EXPECT_EQ(w0[l], r0) << first << " + " << l;
+      EXPECT_EQ(w1[l], r1) << first << " + " << l;
+    }
+  }
+}
+
+TEST(PhiloxStream, FastBoxMullerMatchesLibmTransform) {
+  // The transform uses its own log / sin / cos kernels (< 1 ulp each). Against the libm
+  // formula r cos(2 pi u2), r sin(2 pi u2): |dz| <= 4e-15 (|z| <= 8.6, a few ulp of r plus the
+  // 2 pi u2 rounding of the libm form), over 10^6 stream draws plus the extreme uniforms
+  // (smallest u1 = 2^-53, quadrant edges of u2).
+  auto check = [](double u1, double u2) {
+    double z0, z1;
+    box_muller(u1, u2, z0, z1);
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    const double a = 2.0 * 3.14159265358979323846 * u2;
+    EXPECT_NEAR(z0, r * std::cos(a), 4e-15 * std::max(1.0, r)) << u1 << " " << u2;
+    EXPECT_NEAR(z1, r * std::sin(a), 4e-15 * std::max(1.0, r)) << u1 << " " << u2;
+  };
+  const PhiloxStream s(31337, 0, NoiseSource::kGnssCode, 1);
+  for (std::uint64_t b = 0; b < 500000; ++b) {
+    std::uint64_t w0, w1;
+    s.raw_block(b, w0, w1);
+    check(to_open_unit(w0), to_open_unit(w1));
+  }
+  const double tiny = to_open_unit(0);
+  const double top = to_open_unit(~0ULL);
+  for (double u2 : {tiny, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, top}) {
+    for (double u1 : {tiny, 1e-12, 0.5, top}) check(u1, u2);
+  }
 }
 
 TEST(PhiloxStream, Philox4x32KnownAnswer) {

@@ -107,6 +107,10 @@ class ErrorStateCore {
   double acc_T_ = 0.0;
   Eigen::Vector3d acc_C_dv_ = Eigen::Vector3d::Zero();  // sum of C_mid (dv - b_a dt) (m/s, e)
   Eigen::Matrix3d acc_C_dt_ = Eigen::Matrix3d::Zero();  // sum of C_mid dt (s)
+  // Gauss-Markov mean decay exp(-dt / tau) cached for the last IMU interval seen.
+  double decay_dt_ = -1.0;
+  double decay_a_ = 1.0;
+  double decay_g_ = 1.0;
 };
 
 extern template class ErrorStateCore<state::kNx>;

@@ -85,4 +85,24 @@ template <int N>
 Discretized<N> discretize(const Eigen::Matrix<double, N, N>& F,
                           const Eigen::Matrix<double, N, N>& Qc, double T);
 
+/// P <- Phi P Phi^T + Q_d over T (s) with exactly the Phi and Q_d of
+/// discretize(error_dynamics(cfg, earth, lp), continuous_process_noise(cfg), T) (equal up to
+/// rounding), evaluated on the 3x3 block structure instead of dense N x N products:
+///   - Phi = [[Phi_nn, Phi_nr], [0, Phi_rr]] with n = (dr, dv, psi), r = (dba, dbg[, clock]):
+///     Phi_rr is diagonal but for the 2x2 clock block, Phi_nn / Phi_nr have 11 non-zero 3x3
+///     blocks (Phi_pos,bg = 0; psi row only psi and dbg);
+///   - X = [Phi_nn Phi_nr] P (9 x N), P'_nn = X Phi_n^T, P'_nr = X_r Phi_rr^T,
+///     P'_rr = Phi_rr P_rr Phi_rr^T; Q_d from closed-form blocks (Qc diagonal and isotropic per
+///     block, see the derivation in process_model.cpp).
+/// About 2 400 multiply-adds instead of ~15 000 for the dense form; no heap allocation.
+/// P must be symmetric (it is read as row-major); the result is exactly symmetric.
+/// @param[in]     cfg    filter configuration (bias models, PSDs, process_noise_scale)
+/// @param[in]     earth  Earth model (rotation rate)
+/// @param[in]     lp     linearization point (mean attitude, specific force in e, gravity gradient)
+/// @param[in]     T      propagation interval (s), > 0
+/// @param[in,out] P      covariance (N = 17 with clock, 15 without)
+template <int N>
+void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
+                          const LinearizationPoint& lp, double T, Eigen::Matrix<double, N, N>& P);
+
 }  // namespace navmc::filter

@@ -14,11 +14,15 @@
 
 namespace navmc {
 
-enum class ConstellationKind { kGps24, kWalker, kYuma, kSem };
+enum class ConstellationKind { kGps24, kWalker, kYuma, kSem, kRinexNav };
 
 struct ConstellationConfig {
   ConstellationKind kind = ConstellationKind::kGps24;  ///< key `constellation`
   std::string almanac_file;  ///< key `almanac_file` (yuma/sem); relative paths as given
+  /// key `rinex_nav_file` (constellation = "rinex"): RINEX 3 GPS navigation file; per PRN the
+  /// record with Toe closest to start_time + epoch_offset (within 4 h), harmonic terms dropped
+  /// (gnss/rinex_nav.hpp constellation_from_rinex_nav()). Relative paths as given.
+  std::string rinex_nav_file;
   WalkerParams walker;       ///< table `[gnss.walker]`
 };
 

@@ -109,9 +109,14 @@ double gauss_markov_avar_unit(double tau, double tc);
 /// Fit AVAR = 3 Q^2/tau^2 + N^2/tau + K^2 tau/3 [+ s^2 g(tau; tc)] to the points with at least
 /// `min_clusters` clusters, coefficients >= 0 (best of all subsets of active terms), weights
 /// 1 / (2 rel_sigma * model)^2 iterated from the data (AVAR relative sigma = 2 x ADEV's).
+/// Only clusters of at least `min_m` samples are fitted: rounding with carry-over (as in real
+/// units and ImuSimulator) makes the quantization error correlated over a few samples when the
+/// noise per sample is below one LSB, so 3 Q^2 / tau^2 holds only once the cluster boundaries
+/// are several samples apart (measured: the tactical grade's gyro white density is 24 % off
+/// with min_m = 1 and within 1 % with min_m = 16).
 /// @param[in] gm_tc Gauss-Markov correlation time (s) to include that term, or nullopt.
 AllanTermFit fit_allan_terms(const std::vector<AllanPoint>& points, std::optional<double> gm_tc,
-                             std::uint64_t min_clusters = 4);
+                             std::uint64_t min_clusters = 4, std::size_t min_m = 1);
 
 /// Classic slope-line reading of the curve.
 struct AllanSlopeReading {

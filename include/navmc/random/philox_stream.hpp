@@ -11,6 +11,14 @@
 /// normal(k) uses the project's own Box-Muller transform on the two uniforms of block k/2
 /// (cos branch for even k, sin branch for odd k), so normal(2j) and normal(2j+1) are independent.
 /// A stream should be used either for normals or for uniforms, never both.
+///
+/// The transform (box_muller()) uses its own branch-free log and sin/cos kernels (fdlibm/musl
+/// polynomials, < 1 ulp each; the normals agree with a libm Box-Muller to ~1e-15) instead of
+/// libm, so that 8 blocks are transformed at once in vector registers: ~3 ns per normal in
+/// batches instead of ~20-40 ns. Every path (normal, normals, NormalCursor, box_muller) runs
+/// the same compiled kernel, so they agree bitwise, and a given binary gives the same values
+/// on every machine. Builds with different instruction sets (NAVMC_NATIVE on/off: FMA
+/// contraction) may differ in the last bits.
 
 #include <cstdint>
 #include <span>
@@ -45,6 +53,9 @@ enum class NoiseSource : std::uint16_t {
 /// One independent random stream. Cheap to copy; all methods are const and thread-safe.
 class PhiloxStream {
  public:
+  /// Philox blocks generated and transformed per kernel call (16 normals).
+  static constexpr int kBlocksPerKernel = 8;
+
   PhiloxStream(std::uint64_t campaign_seed, std::uint32_t run_index, NoiseSource source,
                std::uint16_t substream = 0);
 
@@ -57,6 +68,10 @@ class PhiloxStream {
 
   /// The two raw 64-bit words of block `block`.
   void raw_block(std::uint64_t block, std::uint64_t& w0, std::uint64_t& w1) const;
+  /// raw_block() of blocks first_block .. first_block + kBlocksPerKernel - 1 (vectorised).
+  void raw_blocks(std::uint64_t first_block, std::uint64_t* w0, std::uint64_t* w1) const;
+  /// normal(2 first_block + j) for j = 0 .. 2 kBlocksPerKernel - 1 into out[j].
+  void normal_blocks(std::uint64_t first_block, double* out) const;
 
  private:
   std::uint32_t key_[2];
@@ -71,8 +86,8 @@ double to_open_unit(std::uint64_t w);
 void box_muller(double u1, double u2, double& z0, double& z1);
 
 /// Sequential reader over a stream with a running sample index; convenient in hot loops where
-/// sample k is always followed by k+1. The index is the sole state, so a cursor can be recreated
-/// at any index to reproduce the same values.
+/// sample k is always followed by k+1. The index is the sole state (values are cached 16 at a
+/// time), so a cursor can be recreated at any index to reproduce the same values.
 class NormalCursor {
  public:
   explicit NormalCursor(const PhiloxStream& s, std::uint64_t start = 0) : s_(s), k_(start) {}
@@ -80,10 +95,11 @@ class NormalCursor {
   std::uint64_t index() const { return k_; }
 
  private:
+  static constexpr std::uint64_t kChunk = 2 * PhiloxStream::kBlocksPerKernel;
   PhiloxStream s_;
   std::uint64_t k_;
-  std::uint64_t cached_block_ = ~std::uint64_t{0};
-  double cached_[2] = {0.0, 0.0};
+  std::uint64_t cached_chunk_ = ~std::uint64_t{0};
+  double cached_[kChunk] = {};
 };
 
 }  // namespace navmc

@@ -92,7 +92,7 @@ struct Cell {
 struct Campaign {
   std::string name;
   std::string description;
-  std::string file_path;      ///< as given ("" when parsed from a string)
+  std::string file_path;      ///< as given (the `name` argument when parsed from a string)
   std::string text;           ///< full campaign file text
   std::string scenario_text;  ///< text of `scenario_file` ("" when [scenario] is inline)
   std::string base_dir;       ///< directory relative paths are resolved against

@@ -1,0 +1,142 @@
+#pragma once
+/// @file
+/// Read-only access to a campaign results file (HDF5) through its documented layout
+/// (montecarlo/SCHEMA.md, format "navmc-campaign" 1.x). Per-run histories are read one run at a
+/// time (the writer's chunks hold one run each), so memory does not grow with the number of runs;
+/// per-epoch statistics (`stats/`) are read whole (one row per epoch).
+///
+/// Every problem with the input is reported as AnalysisInputError with one clear message: not an
+/// HDF5 file, not a navmc campaign, unsupported format version, missing dataset or attribute,
+/// unknown cell name.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace navmc::analysis {
+
+/// Bad or unreadable input file (the message names the file and what is wrong).
+class AnalysisInputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Format this reader understands: name and major version (any minor version is accepted).
+inline constexpr const char* kCampaignFormat = "navmc-campaign";
+inline constexpr int kCampaignFormatMajor = 1;
+
+/// Attributes of one cell (`/cells/cell_NNNN`).
+struct CellInfo {
+  std::string group;            ///< HDF5 path of the cell group
+  int index = 0;
+  std::string name;             ///< "key=value, ..." of the varying factors ("base" if none)
+  int runs = 0;                 ///< runs per cell (slots; see done/status for completed ones)
+  int n_states = 17;            ///< 17 tight, 15 loose / INS-only
+  std::string coupling;         ///< "tight" | "loose" | "ins-only"
+  std::string imu_grade;        ///< truth IMU grade
+  std::string filter_imu_grade; ///< grade the filter assumes
+  double r_scale = 1.0;         ///< filter pseudorange (and rate) variance scale (-)
+  double q_scale = 1.0;         ///< filter process-noise scale (-)
+  double record_interval = 1.0; ///< (s)
+  std::vector<double> outage_start;   ///< (s)
+  std::vector<double> outage_length;  ///< (s)
+  std::vector<std::string> outage_kind;
+  std::vector<std::string> factors;   ///< varying factor keys
+  std::vector<std::string> factor_values;  ///< their values as text, same order
+  std::optional<bool> matched_model;  ///< `matched_model` attribute, when the writer stored one
+  bool has_histories = false;   ///< per-run, per-epoch datasets present (store = "full")
+  bool has_innovations = false;
+  bool has_covariance = false;
+
+  /// Value of varying factor `key` as text ("" if the factor does not vary).
+  std::string factor(const std::string& key) const;
+  /// First outage window [start, start + length) with length > 0, if any.
+  bool outage(double& start, double& end) const;
+};
+
+/// One scalar innovation as stored.
+struct StoredInnovation {
+  std::int16_t prn = 0;
+  std::uint8_t kind = 0;      ///< 0 pseudorange, 1 pseudorange rate
+  std::uint8_t accepted = 0;  ///< 1 passed the gate
+  float normalized = 0.0f;    ///< nu / sqrt(S) (-)
+};
+
+/// Histories of one run (row-major [epoch][component]); only what was asked for is filled.
+struct RunHistory {
+  int epochs = 0;
+  std::vector<double> error;   ///< [E][17] error-state units (NaN clock for 15 states)
+  std::vector<double> sigma;   ///< [E][17]
+  std::vector<double> nees;    ///< [E]
+  std::vector<double> nees_block;  ///< [E][6]
+  std::vector<double> nis;     ///< [E]
+  std::vector<std::int16_t> nis_dof;  ///< [E]
+  std::vector<double> pos_ned, vel_ned, att_rpy_deg;  ///< [E][3] (m, m/s, deg)
+  std::vector<std::int64_t> innovation_offset;  ///< [E] absolute row in `innovations`
+  std::vector<std::int16_t> innovation_count;   ///< [E]
+  std::vector<StoredInnovation> innovations;    ///< the run's rows; offsets relative to `first`
+  std::int64_t innovation_first = 0;
+};
+
+/// Which datasets read_run() reads.
+struct RunFields {
+  bool error = true, sigma = true, nees = true, nees_block = false, nis = false;
+  bool ned = true, innovations = false;
+};
+
+/// Per-epoch statistics of a cell (`stats/`), row-major [epoch][width].
+struct CellStats {
+  std::vector<double> time;          ///< (s)
+  std::vector<std::int64_t> count;   ///< ok runs per epoch
+  std::vector<double> error_mean, error_std, error_rms, variance_mean;  ///< [E][17]
+  std::vector<double> nees_mean;     ///< [E]
+  std::vector<double> nees_block_mean;  ///< [E][6]
+  std::vector<double> nis_sum;       ///< [E]
+  std::vector<std::int64_t> nis_dof_sum;  ///< [E]
+  std::vector<double> ned_rms, ned_mean;  ///< [E][9]
+  std::vector<double> horizontal_rms;     ///< [E]
+  int epochs() const { return static_cast<int>(time.size()); }
+};
+
+class CampaignFile {
+ public:
+  /// Opens and validates `path`. @throws AnalysisInputError
+  explicit CampaignFile(const std::string& path);
+  ~CampaignFile();
+  CampaignFile(const CampaignFile&) = delete;
+  CampaignFile& operator=(const CampaignFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  const std::vector<CellInfo>& cells() const { return cells_; }
+  /// Cell by exact name, by group name ("cell_0003") or by index ("3").
+  /// @throws AnalysisInputError listing the cell names if there is no such cell
+  const CellInfo& cell(const std::string& name) const;
+
+  /// Root string attribute ("" if absent).
+  std::string root_string(const std::string& name) const;
+  std::array<std::int64_t, 2> format_version() const { return version_; }
+
+  /// Runs that are complete (run_done = 1) and ok (run_status = 0), in run-index order.
+  std::vector<int> ok_runs(const CellInfo& cell) const;
+  /// run_status of every run slot (-1 not run, 0 ok, 1 diverged, 2 failed; -1 if not done).
+  std::vector<int> run_status(const CellInfo& cell) const;
+  /// A per-run scalar dataset (`run_*`), converted to double. @throws AnalysisInputError
+  std::vector<double> run_scalar(const CellInfo& cell, const std::string& dataset) const;
+
+  CellStats stats(const CellInfo& cell) const;
+  /// Histories of run `run` (one hyperslab per dataset). @throws AnalysisInputError
+  RunHistory read_run(const CellInfo& cell, int run, const RunFields& fields) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string path_;
+  std::array<std::int64_t, 2> version_{0, 0};
+  std::vector<CellInfo> cells_;
+};
+
+}  // namespace navmc::analysis

@@ -1,0 +1,189 @@
+#pragma once
+/// @file
+/// Analysis of one campaign cell: accuracy by outage phase, consistency tests with verdicts, and
+/// outage statistics; plus comparisons between cells. Reads the file run by run (two passes over
+/// the histories: the second forms the Li-Zhao ratios against the ensemble MSE matrix of the
+/// first), so memory is O(epochs x states^2), independent of the number of runs.
+///
+/// Significance: every hard test is run at the family-wise `alpha` over its own family (epochs
+/// for per-epoch tests, lags for whiteness, states x checkpoints for the per-state tests);
+/// `navmc check` additionally divides alpha by the number of hard tests (Bonferroni across tests).
+
+#include "navmc/analysis/campaign_file.hpp"
+#include "navmc/analysis/statistics.hpp"
+
+#include <string>
+#include <vector>
+
+namespace navmc::analysis {
+
+struct AnalysisOptions {
+  double alpha = 0.01;          ///< family-wise significance of each test (0, 1)
+  int max_lag = 10;             ///< whiteness lags 1..max_lag (record epochs)
+  std::vector<double> thresholds_m = {1.0, 5.0, 10.0, 50.0};  ///< horizontal error thresholds (m)
+  double reconvergence_factor = 1.5;   ///< (-) see reconvergence_time()
+  double reconvergence_hold = 10.0;    ///< (s)
+  double reconvergence_window = 30.0;  ///< (s) pre-outage reference window
+  int credibility_replicates = 200;    ///< null simulation size for II / NCI
+  /// Cells to treat as matched-model regardless of the rule (names, group names or indices).
+  std::vector<std::string> matched_cells;
+  /// Treat every cell as matched-model.
+  bool all_matched = false;
+};
+
+/// An ensemble statistic tested at every epoch against its Bonferroni band.
+struct EpochSeriesTest {
+  std::string name;        ///< "ANEES", "NEES position", "NIS (pooled per epoch)", ...
+  int dof = 0;             ///< per-run dof of NEES (0 for pooled NIS: the band varies)
+  int epochs = 0;          ///< K tested
+  int outside = 0;         ///< epochs outside the Bonferroni band
+  double frac_inside_95 = 0.0;  ///< fraction inside the single-epoch 95 % band (reported only)
+  double mean_value = 0.0;      ///< time mean of the statistic
+  ChiSquareBand band;           ///< Bonferroni band at the first tested epoch
+  double worst_value = 0.0, worst_t = 0.0;
+  double worst_ratio = 1.0;     ///< value / violated band edge at the worst epoch
+  Verdict verdict = Verdict::kConsistent;
+  bool passed = true;
+  std::vector<double> t, value, lo, hi;  ///< per tested epoch
+};
+
+/// Test at one checkpoint epoch of one state.
+struct StateCheck {
+  double t = 0.0;
+  std::string checkpoint;
+  VarianceRatio ratio;
+  TTest ttest;
+};
+
+struct StateConsistency {
+  std::string name;   ///< state_names entry, e.g. "accel_bias_x"
+  std::string unit;
+  double mean_normalized_ratio = 0.0;  ///< time mean of (1/N) sum (e/sigma)^2
+  double mean_raw_ratio = 0.0;         ///< time mean of ensemble variance / mean filter variance
+  double sigma_reduction = 1.0;        ///< filter sigma at the end / at the start
+  bool weakly_observable = false;      ///< sigma_reduction > 0.5 (bias states only)
+  std::vector<StateCheck> checks;
+  Verdict ratio_verdict = Verdict::kConsistent;
+  bool ratio_passed = true, t_passed = true;
+};
+
+struct CredibilityCheck {
+  double t = 0.0;
+  std::string checkpoint;
+  Credibility value;
+  ChiSquareBand ii_band;
+  double nci_upper = 0.0;
+  bool passed = true;
+};
+
+struct CredibilitySummary {
+  bool available = false;
+  std::string why_not;
+  CredibilityNull null;
+  double mean_ii = 0.0, mean_nci = 0.0;  ///< time means
+  std::vector<double> t, ii, nci;        ///< per epoch
+  std::vector<CredibilityCheck> checks;
+  Verdict verdict = Verdict::kConsistent;
+  bool passed = true;
+};
+
+struct WhitenessSummary {
+  std::string kind;  ///< "pseudorange" | "pseudorange_rate"
+  long long samples = 0, arcs = 0;
+  WhitenessResult result;
+  double portmanteau_q = 0.0, portmanteau_critical = 0.0;  ///< K sum rho^2 vs chi2_L(1 - alpha)
+  bool available = false;
+};
+
+/// Accuracy of one quantity in one phase.
+struct AccuracyCell {
+  double rms = 0.0, p95 = 0.0;
+  long long samples = 0;
+};
+struct AccuracyRow {
+  std::string group;     ///< "position", "velocity", ...
+  std::string quantity;  ///< "north", "roll", "x", ...
+  std::string unit;      ///< display unit
+  std::vector<AccuracyCell> phases;  ///< parallel to CellAnalysis::phases
+};
+
+struct ThresholdStat {
+  double threshold_m = 0.0;
+  long long exceeded = 0, runs = 0;
+  ChiSquareBand fraction_ci;   ///< Wilson interval of exceeded / runs
+  double median_time = 0.0;    ///< (s after outage start), +inf if fewer than half exceed
+  double p95_time = 0.0;
+};
+
+struct OutageSummary {
+  bool available = false;
+  double start = 0.0, end = 0.0, length = 0.0;  ///< (s)
+  double t_end_epoch = 0.0;   ///< record epoch used as "end of outage" (s)
+  DistributionSummary horizontal, vertical;  ///< (m) at t_end_epoch over ok runs
+  double cep = 0.0;           ///< (m)
+  std::vector<ThresholdStat> thresholds;
+  double reconvergence_time = 0.0;  ///< (s after GPS returns), NaN if not reconverged
+  double pre_outage_rms = 0.0;      ///< (m) reference level of the reconvergence rule
+};
+
+struct CellAnalysis {
+  CellInfo info;
+  int n_ok = 0, n_diverged = 0, n_failed = 0, n_not_run = 0;
+  bool matched = false;
+  std::string matched_reason;  ///< why (not) matched
+  std::vector<std::string> phases;      ///< "before", "during", "after" or "all"
+  std::vector<AccuracyRow> accuracy;
+  bool histories = false;      ///< per-run histories available (store = full)
+  EpochSeriesTest anees;
+  std::vector<EpochSeriesTest> blocks;
+  EpochSeriesTest nis;
+  bool nis_available = false;
+  double pooled_nis = 0.0;     ///< sum NIS / sum dof over all epochs and runs (reported only)
+  long long pooled_nis_dof = 0;
+  ChiSquareBand pooled_nis_band;
+  std::vector<WhitenessSummary> whiteness;
+  std::vector<StateConsistency> states;
+  CredibilitySummary credibility;
+  OutageSummary outage;
+  // Per run slot (NaN unless ok), for paired comparisons.
+  std::vector<double> run_rms_horizontal;   ///< (m)
+  std::vector<double> run_outage_end_horizontal;  ///< (m)
+  // Ensemble series for the report (per epoch).
+  std::vector<double> time, horizontal_rms;
+};
+
+/// One failed hard test of a matched-model cell.
+struct Failure {
+  std::string cell, test, detail;
+};
+
+/// Analyse one cell. @throws AnalysisInputError on unreadable data
+CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell,
+                          const AnalysisOptions& options);
+
+/// Matched-model rule (used unless the cell carries a `matched_model` attribute or the options
+/// override it): r_scale = q_scale = 1, filter IMU grade = truth IMU grade, the truth IMU has no
+/// term the filter does not model (fixed bias, scale factor, misalignment, g-sensitivity,
+/// quantization), no correlated GPS errors (iono, tropo, satellite clock, multipath all off),
+/// initialisation from P0 (init = "truth"), and no jamming or random dropouts. The scenario is
+/// re-read from the campaign text stored in the file. Returns the verdict and a reason.
+bool is_matched_model(const CampaignFile& file, const CellInfo& cell, const AnalysisOptions& options,
+                      std::string& reason);
+
+/// Hard tests of a cell (what `navmc check` enforces), each failed one as a Failure.
+/// `alpha_per_test` is used for the verdicts already stored in `a` (analyze_cell's alpha).
+std::vector<Failure> hard_test_failures(const CellAnalysis& a);
+/// Number of hard tests a cell contributes (for the Bonferroni split across tests).
+int hard_test_count(int n_states, bool innovations);
+
+/// Paired comparison of two cells that differ in exactly one factor.
+struct CellComparison {
+  std::string factor;           ///< differing factor key
+  std::string cell_a, cell_b;   ///< names
+  std::string level_a, level_b;
+  std::string metric;           ///< "rms_horizontal_m" | "outage_end_horizontal_m"
+  PairedDifference diff;
+};
+std::vector<CellComparison> compare_cells(const std::vector<CellAnalysis>& cells, double alpha);
+
+}  // namespace navmc::analysis

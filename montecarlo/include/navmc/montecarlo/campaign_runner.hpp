@@ -1,0 +1,80 @@
+#pragma once
+/// @file
+/// Runs a campaign: every (cell, run) through run_single() on a oneTBB task arena, one HDF5
+/// writer, statistics accumulated in run order.
+///
+/// Pipeline (tbb::parallel_pipeline, at most 2 x threads runs alive at once, so memory does not
+/// grow with the number of runs):
+///   1. serial_in_order: next (cell, run) not yet complete, cell-major; each cell's
+///      PreparedScenario is built once and shared (shared_ptr) by its runs, freed after the last;
+///   2. parallel: run_single(prepared, run) — the run index is the only per-run input;
+///   3. serial_in_order: Welford accumulators, HDF5 commit, progress line.
+/// Because stage 3 sees runs in input order, the completed runs are always a prefix of the
+/// sequence and the file is bitwise identical whatever the thread count, and across a resume.
+
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/results_file.hpp"
+
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace navmc::mc {
+
+struct RunOptions {
+  std::string output_path;
+  int threads = 0;          ///< <= 0: all cores (tbb::info::default_concurrency())
+  bool resume = false;      ///< continue an existing file (a missing file starts a new one)
+  bool force = false;       ///< overwrite an existing file
+  /// Set asynchronously (signal handler) to stop issuing runs; in-flight runs are still written.
+  const std::atomic<bool>* stop = nullptr;
+  /// Progress line destination (nullptr: none). The caller decides (e.g. only for a terminal).
+  std::FILE* progress = nullptr;
+  /// Test hook: stop issuing runs after this many runs were issued in this session (< 0: off).
+  long long stop_after_runs = -1;
+};
+
+struct CellSummary {
+  std::string name;
+  int n_states = 17;
+  std::uint32_t runs = 0;          ///< runs per cell
+  CellTally tally;                 ///< ok / diverged / failed, final horizontal error
+  double final_time = 0.0;         ///< last epoch reached by an ok run (s)
+  double final_anees = 0.0;        ///< ANEES / n_states at that epoch (1 if consistent)
+  std::int64_t final_count = 0;    ///< ok runs in that average
+};
+
+struct CampaignOutcome {
+  std::string output_path;
+  bool complete = false;           ///< every run of every cell is in the file
+  bool interrupted = false;        ///< stopped by the stop flag / stop_after_runs
+  std::uint64_t runs_total = 0;
+  std::uint64_t runs_done_before = 0;  ///< found complete in the file (resume)
+  std::uint64_t runs_done_now = 0;     ///< completed in this session
+  int threads = 1;
+  double wall_time_s = 0.0;
+  std::vector<CellSummary> cells;
+  std::uint64_t diverged() const;
+  std::uint64_t failed() const;
+};
+
+/// Checks that need the trajectories (outage/jamming windows inside each cell's trajectory)
+/// by building each distinct trajectory once. @throws ConfigError naming the cell
+void preflight_campaign(const Campaign& campaign);
+
+/// Check the output path: writable directory; an existing file needs `resume` or `force`.
+/// @throws ConfigError naming the path
+void check_output_path(const RunOptions& options);
+
+/// Run (or continue) the campaign into options.output_path. Validates everything that can be
+/// validated before creating the file, so a bad campaign leaves no output.
+/// @throws ConfigError for bad input, std::runtime_error for I/O failures
+CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& options);
+
+/// The final summary table (one line per cell, then diverged/failed reasons).
+std::string format_summary(const CampaignOutcome& outcome);
+
+}  // namespace navmc::mc

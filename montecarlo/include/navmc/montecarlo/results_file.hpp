@@ -1,0 +1,108 @@
+#pragma once
+/// @file
+/// The campaign results file (HDF5, layout in montecarlo/SCHEMA.md). ResultsWriter is used by
+/// exactly one thread at a time (the serial writer stage of the campaign pipeline).
+///
+/// Crash safety: all groups, datasets and attributes are created first; then the file is
+/// reopened in SWMR-write mode (HDF5 >= 1.10, latest format), in which HDF5 orders its metadata
+/// writes so that the file on disk is always a valid HDF5 file, even if the process is killed.
+/// Each run is committed in two steps: (1) its data and the cell's accumulator (into the slot
+/// run_index % 2), flush; (2) run_done[run] = 1, flush. A run counts as complete only when its
+/// flag is set, and the flag reaches the disk only after the data, so a killed campaign loses at
+/// most the runs in flight. Resume clears the superblock's "open for writing" flags (as
+/// `h5clear -s` does) and continues from the flags.
+
+#include "navmc/montecarlo/accumulator.hpp"
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/run/run_record.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace navmc::mc {
+
+inline constexpr const char* kFormatName = "navmc-campaign";
+inline constexpr int kFormatMajor = 1;
+inline constexpr int kFormatMinor = 0;
+inline constexpr std::size_t kReasonBytes = 128;  ///< fixed length of run_reason strings
+
+/// Who wrote the file this session (timing metadata, excluded from reproducibility checks).
+struct SessionInfo {
+  std::string start_time_utc;  ///< ISO 8601
+  std::string host;
+  int threads = 1;
+};
+
+/// Running per-cell tally for the final summary table (independent of the run count in memory).
+struct CellTally {
+  std::uint32_t ok = 0, diverged = 0, failed = 0;
+  double mean_final_horizontal_error = 0.0;  ///< mean over ok runs (m)
+  double max_final_horizontal_error = 0.0;   ///< (m)
+  double final_time = 0.0;                   ///< latest last-record time of an ok run (s)
+  std::vector<std::pair<std::string, std::uint32_t>> reasons;  ///< distinct reasons (at most 16 kept)
+  std::uint32_t other_reasons = 0;  ///< runs whose reason did not fit in `reasons`
+  void add(RunStatus status, const std::string& reason, double final_horizontal_error,
+           double final_time);
+};
+
+/// State of one cell when a file is opened for resume.
+struct CellResumeState {
+  std::uint32_t runs_done = 0;  ///< runs 0..runs_done-1 are complete
+  EnsembleAccumulator accumulator;
+  CellTally tally;
+};
+
+/// Per-run scalars derived from the records (stored in run_* datasets).
+struct RunScalars {
+  double final_time = 0.0;                ///< (s), NaN without records
+  double final_horizontal_error = 0.0;    ///< (m)
+  double max_horizontal_error = 0.0;      ///< (m)
+  double rms_horizontal_error = 0.0;      ///< over the recorded epochs (m)
+  double final_nees = 0.0;                ///< (-)
+};
+RunScalars run_scalars(const RunResult& run);
+
+class ResultsWriter {
+ public:
+  /// Create `path` (truncating) with the whole layout for `campaign`, then reopen it for SWMR
+  /// writing. @throws std::runtime_error on HDF5 failure
+  static std::unique_ptr<ResultsWriter> create(const std::string& path, const Campaign& campaign,
+                                               const SessionInfo& session);
+  /// Open an existing file to continue it. Checks that it was written by the same campaign text,
+  /// seed, runs per cell and store mode (ConfigError otherwise), restores every cell's state and
+  /// rewrites the statistics of complete cells. @throws ConfigError, std::runtime_error
+  static std::unique_ptr<ResultsWriter> resume(const std::string& path, const Campaign& campaign,
+                                               const SessionInfo& session);
+  ~ResultsWriter();
+  ResultsWriter(const ResultsWriter&) = delete;
+  ResultsWriter& operator=(const ResultsWriter&) = delete;
+
+  /// Per-cell state found by resume() (all zero for a new file).
+  const std::vector<CellResumeState>& initial_state() const { return initial_; }
+  /// Commit one run (data, then accumulator `after` that already includes it, then its flag).
+  void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after);
+  /// Write the named statistics datasets of `cell` from `acc`.
+  void write_cell_stats(int cell, const EnsembleAccumulator& acc);
+  /// Leave SWMR mode and record the session end: `state` = "complete" | "interrupted" | "failed".
+  void close(const std::string& state, const std::string& end_time_utc, std::uint64_t runs_completed);
+
+  struct Impl;
+
+ private:
+  explicit ResultsWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  std::vector<CellResumeState> initial_;
+};
+
+/// Hash (64-bit FNV-1a over type, shape and bytes) of every dataset and attribute of a results
+/// file, keyed by "path" for datasets and "path@attribute" for attributes. Timing and host
+/// metadata (start_time, end_time, host, threads, sessions, run_wall_time_s) are left out unless
+/// `include_timing`, so two files from identical campaigns compare equal. The file may be open
+/// by a SWMR writer or left by a killed one (it is opened SWMR-read-only).
+std::vector<std::pair<std::string, std::uint64_t>> digest_results_file(const std::string& path,
+                                                                       bool include_timing = false);
+
+}  // namespace navmc::mc

@@ -1,0 +1,340 @@
+#include "navmc/montecarlo/campaign_runner.hpp"
+
+#include "navmc/config/toml_table.hpp"
+#include "navmc/run/single_run.hpp"
+
+#include <fmt/format.h>
+#include <oneapi/tbb/info.h>
+#include <oneapi/tbb/parallel_pipeline.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <memory>
+
+namespace navmc::mc {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0.0) return "--";
+  const long long t = std::llround(s);
+  if (t >= 3600) return fmt::format("{}h{:02d}m", t / 3600, (t / 60) % 60);
+  if (t >= 60) return fmt::format("{}m{:02d}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+// One run travelling through the pipeline.
+struct Work {
+  int cell = 0;
+  std::uint32_t run = 0;
+  std::shared_ptr<const PreparedScenario> prepared;
+  std::string prepare_error;
+  RunResult result;
+};
+using WorkPtr = std::shared_ptr<Work>;
+
+CellSummary summarize(const Cell& cell, std::uint32_t runs, const EnsembleAccumulator& acc,
+                      const CellTally& tally) {
+  CellSummary s;
+  s.name = cell.name;
+  s.n_states = cell.scenario.coupling == Coupling::kTight ? 17 : 15;
+  s.runs = runs;
+  s.tally = tally;
+  s.final_time = tally.ok ? tally.final_time : std::numeric_limits<double>::quiet_NaN();
+  s.final_anees = std::numeric_limits<double>::quiet_NaN();
+  if (acc.epochs() > 0) {
+    const int k = acc.epochs() - 1;
+    s.final_count = static_cast<std::int64_t>(acc.at(k, kAccCount));
+    s.final_anees = acc.at(k, kAccNeesMean) / s.n_states;
+  }
+  return s;
+}
+
+}  // namespace
+
+std::uint64_t CampaignOutcome::diverged() const {
+  std::uint64_t n = 0;
+  for (const CellSummary& c : cells) n += c.tally.diverged;
+  return n;
+}
+std::uint64_t CampaignOutcome::failed() const {
+  std::uint64_t n = 0;
+  for (const CellSummary& c : cells) n += c.tally.failed;
+  return n;
+}
+
+void preflight_campaign(const Campaign& campaign) {
+  int traj_factor = -1;
+  for (std::size_t i = 0; i < campaign.factors.size(); ++i)
+    if (campaign.factors[i].id == FactorId::kTrajectory) traj_factor = static_cast<int>(i);
+  std::map<int, double> duration;  // trajectory level -> duration (s)
+  for (const Cell& cell : campaign.cells) {
+    const int level = traj_factor < 0 ? 0 : cell.level[static_cast<std::size_t>(traj_factor)];
+    if (!duration.count(level)) {
+      Scenario probe = cell.scenario;  // only the trajectory matters here
+      probe.gnss.outages.clear();
+      probe.gnss.jamming.profile.clear();
+      try {
+        duration[level] = prepare_scenario(probe).truth.duration();
+      } catch (const std::exception& e) {
+        throw ConfigError(fmt::format("{}: cell '{}': {}", campaign.file_path, cell.name, e.what()));
+      }
+    }
+    if (auto m = cell.scenario.gnss.validate_for_duration(duration[level]))
+      throw ConfigError(fmt::format("{}: cell '{}': gnss: {} (trajectory lasts {:.1f} s)",
+                                    campaign.file_path, cell.name, *m, duration[level]));
+  }
+}
+
+void check_output_path(const RunOptions& o) {
+  namespace fs = std::filesystem;
+  if (o.output_path.empty()) throw ConfigError("-o: no output file given");
+  const fs::path p(o.output_path);
+  std::error_code ec;
+  if (fs::exists(p, ec)) {
+    if (fs::is_directory(p, ec)) throw ConfigError(o.output_path + ": output path is a directory");
+    if (!o.resume && !o.force)
+      throw ConfigError(o.output_path +
+                        ": output file exists; use --resume to continue it or --force to overwrite it");
+    if (::access(o.output_path.c_str(), R_OK | W_OK) != 0)
+      throw ConfigError(o.output_path + ": output file is not readable and writable");
+    return;
+  }
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec))
+    throw ConfigError(o.output_path + ": output directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw ConfigError(o.output_path + ": output directory " + dir.string() + " is not writable");
+}
+
+CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
+  check_output_path(opt);
+  preflight_campaign(campaign);
+  const auto wall0 = Clock::now();
+
+  const int threads = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
+  SessionInfo session{utc_now(), host_name(), threads};
+  const bool resuming = opt.resume && std::filesystem::exists(opt.output_path);
+  std::unique_ptr<ResultsWriter> writer;
+  if (resuming) {
+    writer = ResultsWriter::resume(opt.output_path, campaign, session);
+  } else {
+    try {
+      writer = ResultsWriter::create(opt.output_path, campaign, session);
+    } catch (...) {
+      writer.reset();
+      std::error_code ec;
+      std::filesystem::remove(opt.output_path, ec);  // no partial output
+      throw;
+    }
+  }
+  const std::vector<CellResumeState>& initial = writer->initial_state();
+  const std::size_t n_cells = campaign.cells.size();
+  const std::uint32_t runs = campaign.runs;
+
+  CampaignOutcome out;
+  out.output_path = opt.output_path;
+  out.threads = threads;
+  out.runs_total = static_cast<std::uint64_t>(runs) * n_cells;
+  out.cells.resize(n_cells);
+  for (std::size_t c = 0; c < n_cells; ++c) {
+    out.runs_done_before += initial[c].runs_done;
+    out.cells[c] = summarize(campaign.cells[c], runs, initial[c].accumulator, initial[c].tally);
+  }
+
+  // ---- stage 1 state (input) ----
+  std::size_t in_cell = 0;
+  std::uint32_t in_run = n_cells > 0 ? initial[0].runs_done : 0;
+  std::shared_ptr<const PreparedScenario> in_prepared;
+  std::string in_prepare_error;
+  int in_prepared_cell = -1;
+  long long issued = 0;
+  bool stopped = false;
+
+  // ---- stage 3 state (writer) ----
+  int w_cell = -1;
+  EnsembleAccumulator w_acc;
+  CellTally w_tally;
+  std::uint64_t diverged = 0, failed = 0;
+  auto last_progress = Clock::now() - std::chrono::seconds(1);
+  bool progress_shown = false;
+
+  auto finish_cell = [&](int c) {
+    writer->write_cell_stats(c, w_acc);
+    out.cells[static_cast<std::size_t>(c)] =
+        summarize(campaign.cells[static_cast<std::size_t>(c)], runs, w_acc, w_tally);
+  };
+  auto show_progress = [&](bool force) {
+    if (!opt.progress) return;
+    const auto now = Clock::now();
+    if (!force && now - last_progress < std::chrono::milliseconds(250)) return;
+    last_progress = now;
+    const double el = std::chrono::duration<double>(now - wall0).count();
+    const double rate = el > 0.0 ? static_cast<double>(out.runs_done_now) / el : 0.0;
+    const std::uint64_t done = out.runs_done_before + out.runs_done_now;
+    const double eta = rate > 0.0 ? static_cast<double>(out.runs_total - done) / rate : -1.0;
+    std::fprintf(opt.progress, "\r%llu/%llu runs  %.2f runs/s  ETA %s  diverged %llu  failed %llu   ",
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(out.runs_total),
+                 rate, format_duration(eta).c_str(), static_cast<unsigned long long>(diverged),
+                 static_cast<unsigned long long>(failed));
+    std::fflush(opt.progress);
+    progress_shown = true;
+  };
+
+  tbb::task_arena arena(threads);
+  try {
+    arena.execute([&] {
+      tbb::parallel_pipeline(
+          static_cast<std::size_t>(2 * threads),
+          tbb::make_filter<void, WorkPtr>(
+              tbb::filter_mode::serial_in_order,
+              [&](tbb::flow_control& fc) -> WorkPtr {
+                while (in_cell < n_cells && in_run >= runs) {
+                  if (++in_cell < n_cells) in_run = initial[in_cell].runs_done;
+                }
+                const bool stop_requested =
+                    (opt.stop && opt.stop->load(std::memory_order_relaxed)) ||
+                    (opt.stop_after_runs >= 0 && issued >= opt.stop_after_runs);
+                if (in_cell >= n_cells || stop_requested) {
+                  stopped = stopped || (in_cell < n_cells);
+                  in_prepared.reset();
+                  fc.stop();
+                  return nullptr;
+                }
+                if (in_prepared_cell != static_cast<int>(in_cell)) {
+                  in_prepared.reset();  // runs in flight keep the previous cell's alive
+                  in_prepare_error.clear();
+                  try {
+                    in_prepared = std::make_shared<const PreparedScenario>(
+                        prepare_scenario(campaign.cells[in_cell].scenario));
+                  } catch (const std::exception& e) {
+                    in_prepare_error = std::string("preparing the scenario failed: ") + e.what();
+                  }
+                  in_prepared_cell = static_cast<int>(in_cell);
+                }
+                auto w = std::make_shared<Work>();
+                w->cell = static_cast<int>(in_cell);
+                w->run = in_run++;
+                w->prepared = in_prepared;
+                w->prepare_error = in_prepare_error;
+                ++issued;
+                return w;
+              }) &
+              tbb::make_filter<WorkPtr, WorkPtr>(
+                  tbb::filter_mode::parallel,
+                  [&](WorkPtr w) -> WorkPtr {
+                    if (w->prepared) {
+                      w->result = run_single(*w->prepared, w->run);
+                    } else {
+                      w->result.seed = campaign.seed;
+                      w->result.run_index = w->run;
+                      w->result.status = RunStatus::kFailed;
+                      w->result.reason = w->prepare_error;
+                    }
+                    w->prepared.reset();
+                    return w;
+                  }) &
+              tbb::make_filter<WorkPtr, void>(
+                  tbb::filter_mode::serial_in_order, [&](WorkPtr w) {
+                    if (w->cell != w_cell) {
+                      if (w_cell >= 0) finish_cell(w_cell);
+                      w_cell = w->cell;
+                      w_acc = initial[static_cast<std::size_t>(w_cell)].accumulator;
+                      w_tally = initial[static_cast<std::size_t>(w_cell)].tally;
+                    }
+                    const RunResult& r = w->result;
+                    w_acc.add(r);
+                    const RunScalars sc = run_scalars(r);
+                    w_tally.add(r.status, r.reason, sc.final_horizontal_error, sc.final_time);
+                    if (r.status == RunStatus::kDiverged) ++diverged;
+                    if (r.status == RunStatus::kFailed) ++failed;
+                    writer->write_run(w_cell, r, w_acc);
+                    ++out.runs_done_now;
+                    if (w->run + 1 == runs) {
+                      finish_cell(w_cell);
+                      w_cell = -1;
+                    }
+                    show_progress(false);
+                  }));
+    });
+    if (w_cell >= 0) finish_cell(w_cell);  // interrupted inside a cell
+  } catch (...) {
+    try {
+      writer->close("failed", utc_now(), out.runs_done_before + out.runs_done_now);
+    } catch (...) {
+    }
+    if (progress_shown) std::fputc('\n', opt.progress);
+    throw;
+  }
+  show_progress(true);
+  if (progress_shown) std::fputc('\n', opt.progress);
+
+  const std::uint64_t done = out.runs_done_before + out.runs_done_now;
+  out.complete = done == out.runs_total;
+  out.interrupted = !out.complete && stopped;
+  writer->close(out.complete ? "complete" : "interrupted", utc_now(), done);
+  out.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  return out;
+}
+
+std::string format_summary(const CampaignOutcome& o) {
+  std::string s;
+  std::size_t w = 4;
+  for (const CellSummary& c : o.cells) w = std::max(w, c.name.size());
+  w = std::min<std::size_t>(w, 60);
+  s += fmt::format("{:<{}}  {:>6} {:>6} {:>5} {:>5}  {:>9}  {:>12}  {:>12}  {:>8}\n", "cell", w, "runs",
+                   "ok", "div", "fail", "t_end (s)", "h_end mean m", "h_end max m", "ANEES/n");
+  for (const CellSummary& c : o.cells) {
+    const std::uint32_t done = c.tally.ok + c.tally.diverged + c.tally.failed;
+    s += fmt::format("{:<{}}  {:>6} {:>6} {:>5} {:>5}  {:>9}  {:>12.4g}  {:>12.4g}  {:>8.3f}\n",
+                     c.name.substr(0, 60), w, done == c.runs ? fmt::format("{}", c.runs)
+                                                             : fmt::format("{}/{}", done, c.runs),
+                     c.tally.ok, c.tally.diverged, c.tally.failed,
+                     std::isfinite(c.final_time) ? fmt::format("{:.1f}", c.final_time) : "-",
+                     c.tally.ok ? c.tally.mean_final_horizontal_error : std::nan(""),
+                     c.tally.ok ? c.tally.max_final_horizontal_error : std::nan(""), c.final_anees);
+  }
+  bool header = false;
+  for (const CellSummary& c : o.cells) {
+    for (const auto& [reason, n] : c.tally.reasons) {
+      if (!header) s += "diverged / failed runs by reason:\n";
+      header = true;
+      s += fmt::format("  {:>6} x  {}: {}\n", n, c.name, reason.empty() ? "(no reason)" : reason);
+    }
+    if (c.tally.other_reasons)
+      s += fmt::format("  {:>6} x  {}: (other reasons)\n", c.tally.other_reasons, c.name);
+  }
+  const std::uint64_t done = o.runs_done_before + o.runs_done_now;
+  const double rate = o.wall_time_s > 0.0 ? static_cast<double>(o.runs_done_now) / o.wall_time_s : 0.0;
+  s += fmt::format("{} runs of {} complete ({} this session in {:.2f} s, {:.2f} runs/s, {} threads){}; "
+                   "{} diverged, {} failed -> {}\n",
+                   done, o.runs_total, o.runs_done_now, o.wall_time_s, rate, o.threads,
+                   o.complete ? "" : (o.interrupted ? ", INTERRUPTED (continue with --resume)" : ", INCOMPLETE"),
+                   o.diverged(), o.failed(), o.output_path);
+  return s;
+}
+
+}  // namespace navmc::mc

@@ -1,0 +1,32 @@
+add_navmc_test(NAME analysis_statistics_test SOURCES statistics_test.cpp LIBS navmc_analysis TIMEOUT 60)
+add_navmc_test(NAME analysis_campaign_file_test SOURCES campaign_file_test.cpp LIBS navmc_analysis TIMEOUT 60)
+target_link_libraries(analysis_campaign_file_test PRIVATE navmc_analysis)
+
+# Campaign-level consistency (label `consistency`): `navmc run` the matched-model campaign of
+# tests/data/consistency-campaign.toml (cells r_scale=1 and r_scale=0.5, 100 runs each), then
+#  - `navmc check` on the matched cell must exit 0;
+#  - `navmc check --all` on the overconfident cell (filter R halved) must exit 3 naming a test;
+#  - `navmc analyze` must write the report.
+if(TARGET navmc)
+  set(_h5 "${CMAKE_CURRENT_BINARY_DIR}/consistency-ci.h5")
+  set(_expect "${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake")
+  add_test(NAME analysis_consistency_campaign
+    COMMAND $<TARGET_FILE:navmc> run "${PROJECT_SOURCE_DIR}/tests/data/consistency-campaign.toml"
+            -o "${_h5}" --force --quiet)
+  set_tests_properties(analysis_consistency_campaign PROPERTIES
+    LABELS consistency TIMEOUT 240 FIXTURES_SETUP analysis_consistency_h5)
+  add_test(NAME analysis_check_matched_passes
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5};--cell;r_scale=1"
+            -DEXPECT=0 "-DMATCH=PASS +r_scale=1" -P "${_expect}")
+  add_test(NAME analysis_check_overconfident_fails
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5};--cell;r_scale=0.5;--all"
+            -DEXPECT=3 "-DMATCH=FAIL +r_scale=0.5.*(ANEES|NEES|NIS)[^\n]*optimistic" -P "${_expect}")
+  add_test(NAME analysis_check_skips_mismatched
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5}"
+            -DEXPECT=0 "-DMATCH=SKIP +r_scale=0.5: not matched: r_scale = 0.5" -P "${_expect}")
+  add_test(NAME analysis_analyze_report
+    COMMAND $<TARGET_FILE:navmc> analyze "${_h5}" -o "${CMAKE_CURRENT_BINARY_DIR}/consistency-report")
+  set_tests_properties(analysis_check_matched_passes analysis_check_overconfident_fails
+    analysis_check_skips_mismatched analysis_analyze_report PROPERTIES
+    LABELS consistency TIMEOUT 120 FIXTURES_REQUIRED analysis_consistency_h5)
+endif()

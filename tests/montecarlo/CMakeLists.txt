@@ -1,0 +1,7 @@
+# Monte Carlo campaign driver (issue 5).
+add_navmc_test(NAME montecarlo_campaign_test SOURCES campaign_test.cpp LIBS navmc_montecarlo TIMEOUT 120)
+add_navmc_test(NAME montecarlo_runner_test SOURCES runner_test.cpp LIBS navmc_montecarlo TIMEOUT 300)
+# Black-box tests of `navmc run` (signals, exit codes): about 15 s.
+add_navmc_test(NAME montecarlo_cli_test SOURCES cli_test.cpp LIBS navmc_montecarlo LABELS slow TIMEOUT 180)
+target_compile_definitions(montecarlo_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
+add_dependencies(montecarlo_cli_test navmc)

@@ -1,0 +1,333 @@
+// Campaign runner + results file: determinism (1 vs 2 threads, interrupted + resumed vs
+// uninterrupted), schema round trip against run_single, NEES = e^T P^-1 e from the stored error
+// and covariance, Welford statistics, diverged runs, output path rules.
+#include "navmc/config/toml_table.hpp"
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/campaign_runner.hpp"
+#include "navmc/montecarlo/h5.hpp"
+#include "navmc/montecarlo/results_file.hpp"
+#include "navmc/run/single_run.hpp"
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace navmc::mc {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kCi = std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns/ci-tiny.toml";
+
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            (std::string("navmc_mc_") + info->test_suite_name() + "_" + info->name() + "_" +
+             std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+CampaignOutcome run(const Campaign& c, const std::string& out, int threads, long long stop_after = -1,
+                    bool resume = false) {
+  RunOptions o;
+  o.output_path = out;
+  o.threads = threads;
+  o.stop_after_runs = stop_after;
+  o.resume = resume;
+  return run_campaign(c, o);
+}
+
+// Compare two digests object by object so a failure names the dataset that differs.
+void expect_same_content(const std::string& a, const std::string& b) {
+  const auto da = digest_results_file(a);
+  const auto db = digest_results_file(b);
+  ASSERT_EQ(da.size(), db.size());
+  for (std::size_t i = 0; i < da.size(); ++i) {
+    EXPECT_EQ(da[i].first, db[i].first);
+    EXPECT_EQ(da[i].second, db[i].second) << "differs: " << da[i].first;
+  }
+}
+
+std::vector<double> read_doubles(const h5::Id& file, const std::string& path) {
+  return h5::read_all_double(h5::open_dataset(file, path));
+}
+
+TEST(Runner, OneAndTwoThreadsGiveIdenticalFiles) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  const CampaignOutcome o1 = run(c, tmp.file("t1.h5"), 1);
+  const CampaignOutcome o2 = run(c, tmp.file("t2.h5"), 2);
+  EXPECT_TRUE(o1.complete);
+  EXPECT_TRUE(o2.complete);
+  EXPECT_EQ(o1.runs_done_now, 16u);
+  expect_same_content(tmp.file("t1.h5"), tmp.file("t2.h5"));
+  // The timing metadata is the only difference the digest leaves out, and it does differ.
+  const auto with_timing_1 = digest_results_file(tmp.file("t1.h5"), true);
+  const auto with_timing_2 = digest_results_file(tmp.file("t2.h5"), true);
+  EXPECT_NE(with_timing_1, with_timing_2);
+}
+
+TEST(Runner, InterruptedAndResumedEqualsUninterrupted) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  run(c, tmp.file("ref.h5"), 2);
+  // Stop points: before anything, mid-cell, exactly at a cell boundary (4 runs per cell), late.
+  for (long long stop : {0LL, 3LL, 8LL, 15LL}) {
+    SCOPED_TRACE(stop);
+    const std::string out = tmp.file("part" + std::to_string(stop) + ".h5");
+    const CampaignOutcome part = run(c, out, 2, stop);
+    EXPECT_FALSE(part.complete);
+    EXPECT_TRUE(part.interrupted);
+    EXPECT_EQ(part.runs_done_now, static_cast<std::uint64_t>(stop));
+    {
+      h5::Id f = h5::open_file(out, false);
+      EXPECT_EQ(h5::read_attr_string(f, "state"), "interrupted");
+      EXPECT_EQ(h5::read_attr_int(f, "runs_completed"), stop);
+    }
+    const CampaignOutcome rest = run(c, out, 1, -1, /*resume=*/true);
+    EXPECT_TRUE(rest.complete);
+    EXPECT_EQ(rest.runs_done_before, static_cast<std::uint64_t>(stop));
+    EXPECT_EQ(rest.runs_done_now, 16u - static_cast<std::uint64_t>(stop));
+    expect_same_content(tmp.file("ref.h5"), out);
+    // Resuming a complete file runs nothing and changes nothing.
+    const CampaignOutcome again = run(c, out, 2, -1, true);
+    EXPECT_EQ(again.runs_done_now, 0u);
+    expect_same_content(tmp.file("ref.h5"), out);
+  }
+}
+
+TEST(Runner, SummaryStoreResumesToTheSameStatistics) {
+  TempDir tmp;
+  Campaign c = parse_campaign_file(kCi);
+  std::string text = c.text;
+  text.replace(text.find("store = \"full\""), 14, "store = \"summary\"");
+  c = parse_campaign_string(text, kCi, fs::path(kCi).parent_path().string());
+  run(c, tmp.file("ref.h5"), 2);
+  run(c, tmp.file("part.h5"), 1, 6);
+  run(c, tmp.file("part.h5"), 2, 5, true);
+  run(c, tmp.file("part.h5"), 2, -1, true);
+  expect_same_content(tmp.file("ref.h5"), tmp.file("part.h5"));
+  h5::Id f = h5::open_file(tmp.file("ref.h5"), false);
+  EXPECT_FALSE(h5::exists(f, "cells/cell_0000/error"));  // no per-run histories
+  EXPECT_TRUE(h5::exists(f, "cells/cell_0000/stats/error_rms"));
+}
+
+TEST(Runner, StoredRunsEqualRunSingleAndNeesIsETransposePInverseE) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  const std::string out = tmp.file("ci.h5");
+  run(c, out, 2);
+  h5::Id f = h5::open_file(out, false);
+  EXPECT_EQ(h5::read_attr_string(f, "format"), kFormatName);
+  EXPECT_EQ(h5::read_attr_string(f, "state"), "complete");
+  EXPECT_EQ(h5::read_attr_u64(f, "campaign_seed"), c.seed);
+  EXPECT_EQ(h5::read_attr_string(f, "campaign_text"), c.text);
+  EXPECT_EQ(h5::read_attr_int(f, "n_cells"), static_cast<std::int64_t>(c.cells.size()));
+
+  int nees_checked = 0;
+  for (const Cell& cell : c.cells) {
+    SCOPED_TRACE(cell.name);
+    const std::string g = "cells/cell_" + std::string(cell.index < 10 ? "000" : "00") + std::to_string(cell.index);
+    h5::Id grp = h5::open_group(f, g);
+    EXPECT_EQ(h5::read_attr_string(grp, "name"), cell.name);
+    const int n_states = static_cast<int>(h5::read_attr_int(grp, "n_states"));
+    const std::vector<double> err = read_doubles(f, g + "/error");
+    const std::vector<double> cov = read_doubles(f, g + "/covariance");
+    const std::vector<double> nees = read_doubles(f, g + "/nees");
+    const std::vector<double> time = read_doubles(f, g + "/time");
+    const std::vector<std::int64_t> done = h5::read_all_int(h5::open_dataset(f, g + "/run_done"));
+    const std::size_t E = time.size();
+    ASSERT_EQ(err.size(), c.runs * E * 17);
+    ASSERT_EQ(cov.size(), c.runs * E * 17 * 17);
+    const PreparedScenario prep = prepare_scenario(cell.scenario);
+    EnsembleAccumulator acc;
+    for (std::uint32_t r = 0; r < c.runs; ++r) {
+      EXPECT_EQ(done[r], 1);
+      const RunResult ref = run_single(prep, r);
+      acc.add(ref);
+      ASSERT_EQ(ref.records.size(), E);
+      for (std::size_t k = 0; k < E; ++k) {
+        EXPECT_EQ(time[k], ref.records[k].t);
+        for (int j = 0; j < 17; ++j) {
+          const double stored = err[(r * E + k) * 17 + static_cast<std::size_t>(j)];
+          const double direct = ref.records[k].error(j);
+          if (std::isnan(direct)) EXPECT_TRUE(std::isnan(stored));
+          else EXPECT_EQ(stored, direct);  // bitwise: same streams, same code
+        }
+        // NEES recomputed from the stored error and covariance.
+        Eigen::VectorXd e(n_states);
+        Eigen::MatrixXd P(n_states, n_states);
+        for (int i = 0; i < n_states; ++i) {
+          e(i) = err[(r * E + k) * 17 + static_cast<std::size_t>(i)];
+          for (int j = 0; j < n_states; ++j)
+            P(i, j) = cov[((r * E + k) * 17 + static_cast<std::size_t>(i)) * 17 + static_cast<std::size_t>(j)];
+        }
+        const double recomputed = e.dot(P.ldlt().solve(e));
+        const double stored_nees = nees[r * E + k];
+        EXPECT_NEAR(stored_nees, recomputed, 1e-7 * std::max(1.0, recomputed)) << "run " << r << " epoch " << k;
+        ++nees_checked;
+      }
+    }
+    // Stored statistics = Welford over the directly computed runs, in run order (bitwise).
+    const std::vector<double> mean = read_doubles(f, g + "/stats/error_mean");
+    const std::vector<double> rms = read_doubles(f, g + "/stats/error_rms");
+    const std::vector<double> anees = read_doubles(f, g + "/stats/nees_mean");
+    const std::vector<std::int64_t> count = h5::read_all_int(h5::open_dataset(f, g + "/stats/count"));
+    ASSERT_EQ(acc.epochs(), static_cast<int>(E));
+    for (std::size_t k = 0; k < E; ++k) {
+      const int ek = static_cast<int>(k);
+      EXPECT_EQ(count[k], static_cast<std::int64_t>(c.runs));
+      EXPECT_EQ(anees[k], acc.at(ek, kAccNeesMean));
+      for (int j = 0; j < n_states; ++j) {
+        EXPECT_EQ(mean[k * 17 + static_cast<std::size_t>(j)], acc.at(ek, kAccErrMean + j));
+        EXPECT_EQ(rms[k * 17 + static_cast<std::size_t>(j)], acc.rms(ek, kAccErrMean, kAccErrM2, j));
+      }
+    }
+    // The mean of a component over the stored runs matches too (independent of the accumulator
+    // code): two-pass mean vs Welford agree to rounding.
+    for (std::size_t k = 0; k < E; k += 10) {
+      double s = 0.0;
+      for (std::uint32_t r = 0; r < c.runs; ++r) s += err[(r * E + k) * 17];
+      EXPECT_NEAR(mean[k * 17], s / c.runs, 1e-12 * (1.0 + std::abs(s)));
+    }
+  }
+  EXPECT_GT(nees_checked, 100);
+}
+
+TEST(Runner, InnovationsRaggedLayoutIsConsistent) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  const std::string out = tmp.file("ci.h5");
+  run(c, out, 2);
+  h5::Id f = h5::open_file(out, false);
+  const std::string g = "cells/cell_0000";  // tightly coupled
+  const auto offset = h5::read_all_int(h5::open_dataset(f, g + "/innovation_offset"));
+  const auto count = h5::read_all_int(h5::open_dataset(f, g + "/innovation_count"));
+  const auto rstart = h5::read_all_int(h5::open_dataset(f, g + "/run_innovation_start"));
+  const auto rcount = h5::read_all_int(h5::open_dataset(f, g + "/run_innovation_count"));
+  const auto nis_dof = h5::read_all_int(h5::open_dataset(f, g + "/nis_dof"));
+  const std::size_t total = h5::dims(h5::open_dataset(f, g + "/innovations"))[0];
+  const std::size_t E = h5::dims(h5::open_dataset(f, g + "/time"))[0];
+  std::int64_t expect_next = 0;
+  for (std::uint32_t r = 0; r < c.runs; ++r) {
+    EXPECT_EQ(rstart[r], expect_next);
+    std::int64_t sum = 0;
+    for (std::size_t k = 0; k < E; ++k) {
+      EXPECT_EQ(offset[r * E + k], rstart[r] + sum);
+      sum += count[r * E + k];
+      EXPECT_GE(count[r * E + k], nis_dof[r * E + k]);  // accepted scalars are a subset
+    }
+    EXPECT_EQ(rcount[r], sum);
+    expect_next += sum;
+  }
+  EXPECT_EQ(static_cast<std::int64_t>(total), expect_next);
+  EXPECT_GT(total, 0u);
+}
+
+TEST(Runner, DivergedRunsAreRecordedAndTheCampaignGoesOn) {
+  TempDir tmp;
+  // A divergence bound below the initial position error makes part of the runs diverge at once.
+  const Campaign c = parse_campaign_string(R"(
+name = "diverging"
+runs = 12
+seed = 3
+[scenario]
+[scenario.trajectory]
+source = "stationary"
+lat_deg = 45
+duration_s = 10
+[scenario.filter]
+position_sigma_m = 5
+[scenario.record]
+divergence_position_error_m = 8
+)", "diverging.toml", "");
+  const CampaignOutcome o = run(c, tmp.file("d.h5"), 2);
+  EXPECT_TRUE(o.complete);
+  const CellSummary& s = o.cells.at(0);
+  EXPECT_GT(s.tally.diverged, 0u);
+  EXPECT_GT(s.tally.ok, 0u);
+  EXPECT_EQ(s.tally.ok + s.tally.diverged + s.tally.failed, 12u);
+  EXPECT_FALSE(s.tally.reasons.empty());
+  const std::string summary = format_summary(o);
+  EXPECT_NE(summary.find("by reason"), std::string::npos) << summary;
+  h5::Id f = h5::open_file(tmp.file("d.h5"), false);
+  const auto status = h5::read_all_int(h5::open_dataset(f, "cells/cell_0000/run_status"));
+  const auto done = h5::read_all_int(h5::open_dataset(f, "cells/cell_0000/run_done"));
+  const auto count = h5::read_all_int(h5::open_dataset(f, "cells/cell_0000/stats/count"));
+  std::int64_t ok = 0;
+  for (std::size_t r = 0; r < 12; ++r) {
+    EXPECT_EQ(done[r], 1);
+    EXPECT_TRUE(status[r] == 0 || status[r] == 1);
+    ok += status[r] == 0;
+  }
+  EXPECT_EQ(ok, static_cast<std::int64_t>(s.tally.ok));
+  ASSERT_FALSE(count.empty());
+  EXPECT_EQ(count[0], ok);  // only ok runs enter the statistics
+}
+
+TEST(Runner, OutputPathRules) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  const std::string out = tmp.file("o.h5");
+  { std::ofstream(out) << "not hdf5"; }
+  // Existing output without --resume/--force: error naming the path, file untouched.
+  try {
+    run(c, out, 1);
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(out), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("--resume"), std::string::npos);
+  }
+  EXPECT_EQ(fs::file_size(out), 8u);
+  // --resume on something that is not a results file: clear error, file untouched.
+  EXPECT_ANY_THROW(run(c, out, 1, -1, true));
+  EXPECT_EQ(fs::file_size(out), 8u);
+  // Missing directory: error naming it, nothing created.
+  const std::string nodir = tmp.file("no/such/dir/o.h5");
+  try {
+    run(c, nodir, 1);
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(nodir));
+  // A bad campaign (outage beyond the trajectory) leaves no file behind.
+  const Campaign late = parse_campaign_string(
+      "name = \"x\"\nruns = 1\n[grid]\noutage_s = 30\noutage_start_s = 1000\n", "late.toml", "");
+  EXPECT_THROW(run(late, tmp.file("late.h5"), 1), ConfigError);
+  EXPECT_FALSE(fs::exists(tmp.file("late.h5")));
+  // --force overwrites.
+  RunOptions o;
+  o.output_path = out;
+  o.force = true;
+  o.threads = 2;
+  EXPECT_TRUE(run_campaign(c, o).complete);
+  // Resuming with a different campaign text is refused and leaves the file as it was.
+  const auto before = digest_results_file(out);
+  Campaign other = c;
+  other.text += "\n# edited\n";
+  try {
+    run(other, out, 1, -1, true);
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("campaign file text"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(before, digest_results_file(out));
+}
+
+}  // namespace
+}  // namespace navmc::mc
