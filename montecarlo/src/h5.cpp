@@ -120,6 +120,18 @@ Id open_file(const std::string& path, bool write, bool swmr_write, bool swmr_rea
     hbool_t clear = true;
     check(H5Pset(fapl.get(), "clear_status_flags", &clear), "set clear_status_flags");
   }
+  if (write) {
+    // Bound HDF5's metadata cache (default adaptive up to 32 MiB): the chunk indexes of a
+    // campaign grow with its run count, and the writer's memory must not.
+    H5AC_cache_config_t mdc;
+    mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    check(H5Pget_mdc_config(fapl.get(), &mdc), "get metadata cache config");
+    mdc.set_initial_size = true;
+    mdc.initial_size = 1 << 20;
+    mdc.min_size = 1 << 20;
+    mdc.max_size = 4 << 20;
+    check(H5Pset_mdc_config(fapl.get(), &mdc), "set metadata cache config");
+  }
   unsigned flags = write ? H5F_ACC_RDWR : H5F_ACC_RDONLY;
   if (swmr_write) flags |= H5F_ACC_SWMR_WRITE;
   if (swmr_read) flags |= H5F_ACC_SWMR_READ;

@@ -835,7 +835,17 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
     }
     // Complete cells: make their statistics datasets match the accumulator (a crash may have
     // come between the last run's commit and the statistics write).
-    if (k == c.runs) impl->write_stats(st.accumulator);
+    if (k == c.runs) {
+      impl->write_stats(st.accumulator);
+      // A complete cell is never added to again: keep only its last epoch row (all the final
+      // summary needs), so resuming a campaign of many long cells does not hold every
+      // accumulator in memory.
+      const int last = st.accumulator.epochs() - 1;
+      if (last > 0) {
+        std::vector<double> row(st.accumulator.raw().end() - kAccWidth, st.accumulator.raw().end());
+        st.accumulator.restore(std::move(row), st.accumulator.runs());
+      }
+    }
   }
   impl->close_cell();
   write_session_attrs(f, session);

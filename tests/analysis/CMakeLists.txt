@@ -3,7 +3,7 @@ add_navmc_test(NAME analysis_campaign_file_test SOURCES campaign_file_test.cpp L
 target_link_libraries(analysis_campaign_file_test PRIVATE navmc_analysis)
 
 # Campaign-level consistency (label `consistency`): `navmc run` the matched-model campaign of
-# tests/data/consistency-campaign.toml (cells r_scale=1 and r_scale=0.5, 100 runs each), then
+# montecarlo/campaigns/ci-consistency.toml (cells r_scale=1 and r_scale=0.5, 100 runs each), then
 #  - `navmc check` on the matched cell must exit 0;
 #  - `navmc check --all` on the overconfident cell (filter R halved) must exit 3 naming a test;
 #  - `navmc analyze` must write the report.
@@ -11,7 +11,7 @@ if(TARGET navmc)
   set(_h5 "${CMAKE_CURRENT_BINARY_DIR}/consistency-ci.h5")
   set(_expect "${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake")
   add_test(NAME analysis_consistency_campaign
-    COMMAND $<TARGET_FILE:navmc> run "${PROJECT_SOURCE_DIR}/tests/data/consistency-campaign.toml"
+    COMMAND $<TARGET_FILE:navmc> run "${PROJECT_SOURCE_DIR}/montecarlo/campaigns/ci-consistency.toml"
             -o "${_h5}" --force --quiet)
   set_tests_properties(analysis_consistency_campaign PROPERTIES
     LABELS consistency TIMEOUT 240 FIXTURES_SETUP analysis_consistency_h5)

@@ -77,7 +77,7 @@ struct OutputOptions {
   /// rate (must be a whole number of GPS epochs); excludes every_n_gps_epochs.
   std::optional<double> record_interval;
   std::optional<bool> full_covariance;  ///< `full_covariance`: store P per record (store = full)
-  int compression_level = 4;            ///< `compression_level`: deflate 0 (off) .. 9
+  int compression_level = 1;            ///< `compression_level`: deflate 0 (off) .. 9
   bool innovations = true;              ///< `innovations`: store per-satellite innovations
 };
 

@@ -51,6 +51,7 @@ struct CellTally {
 /// State of one cell when a file is opened for resume.
 struct CellResumeState {
   std::uint32_t runs_done = 0;  ///< runs 0..runs_done-1 are complete
+  /// State after run runs_done-1; for a complete cell only its last epoch row is kept.
   EnsembleAccumulator accumulator;
   CellTally tally;
 };
