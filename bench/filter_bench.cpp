@@ -14,6 +14,7 @@
 
 #include "bench_util.hpp"
 #include "navmc/filter/loosely_coupled_ekf.hpp"
+#include "navmc/filter/process_model.hpp"
 #include "navmc/filter/tightly_coupled_ekf.hpp"
 #include "navmc/ins/strapdown.hpp"
 
@@ -96,6 +97,58 @@ void BM_Propagate_MechanizationOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Propagate_MechanizationOnly);
+
+// The covariance step alone: the block-structured Phi P Phi^T + Q_d of the production filter, and
+// the same discretisation with dense fixed-size 17x17 products (the filter's previous form).
+filter::LinearizationPoint bench_linearization() {
+  filter::LinearizationPoint lp;
+  const NavState nav = nominal_nav();
+  lp.r_eb_e = nav.r_eb_e;
+  lp.C_b_e = nav.C_b_e;
+  lp.f_ib_e = nav.C_b_e * Eigen::Vector3d(0.5, 0.2, -9.81);
+  lp.gravity_gradient = filter::gravity_gradient(earth(), nav.r_eb_e);
+  return lp;
+}
+
+void BM_CovarianceStep_Structured(benchmark::State& state) {
+  const filter::FilterConfig cfg = bench_filter_config();
+  const filter::LinearizationPoint lp = bench_linearization();
+  const state::StateCov P0 = cfg.initial_covariance();
+  state::StateCov P = P0;
+  int n = 0;
+  for (auto _ : state) {
+    if (++n == kRestart) {
+      P = P0;
+      n = 0;
+    }
+    filter::propagate_covariance<state::kNx>(cfg, earth(), lp, kImuDt, P);
+    benchmark::DoNotOptimize(P.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_CovarianceStep_Structured);
+
+void BM_CovarianceStep_DenseFixed(benchmark::State& state) {
+  const filter::FilterConfig cfg = bench_filter_config();
+  const filter::LinearizationPoint lp = bench_linearization();
+  const state::StateCov Qc = filter::continuous_process_noise(cfg);
+  const state::StateCov P0 = cfg.initial_covariance();
+  state::StateCov P = P0;
+  int n = 0;
+  for (auto _ : state) {
+    if (++n == kRestart) {
+      P = P0;
+      n = 0;
+    }
+    const state::StateCov F = filter::error_dynamics(cfg, earth(), lp);
+    const filter::Discretized<state::kNx> d = filter::discretize<state::kNx>(F, Qc, kImuDt);
+    P = d.Phi * P * d.Phi.transpose() + d.Qd;
+    P = 0.5 * (P + P.transpose()).eval();
+    benchmark::DoNotOptimize(P.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_CovarianceStep_DenseFixed);
 
 template <int NSat>
 void BM_TcUpdate_Production(benchmark::State& state) {

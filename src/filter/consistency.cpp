@@ -11,6 +11,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <cmath>
 #include <stdexcept>
 
 namespace navmc::filter {
@@ -29,12 +30,57 @@ state::StateVec estimation_error(const NavState& nav_hat, const InertialBiases& 
   return e;
 }
 
+namespace {
+
+constexpr Eigen::Index kStackMax = state::kNx;  // the filters' sizes: no heap for n <= 17
+
+// Cholesky of the symmetrised P (lower triangle, same criterion as Eigen::LLT: fails on a pivot
+// <= 0 or NaN) on the stack; if e is given, returns |L^-1 e|^2 = e^T P^-1 e.
+std::optional<double> small_cholesky(const Eigen::Ref<const Eigen::MatrixXd>& P,
+                                     const Eigen::Ref<const Eigen::VectorXd>* e) {
+  const Eigen::Index n = P.rows();
+  double L[kStackMax * kStackMax];
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) L[j * n + i] = 0.5 * (P(i, j) + P(j, i));
+  }
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double* ck = L + k * n;
+    if (!(ck[k] > 0.0)) return std::nullopt;
+    ck[k] = std::sqrt(ck[k]);
+    const double inv = 1.0 / ck[k];
+    for (Eigen::Index i = k + 1; i < n; ++i) ck[i] *= inv;
+    for (Eigen::Index j = k + 1; j < n; ++j) {
+      double* cj = L + j * n;
+      const double f = ck[j];
+      for (Eigen::Index i = j; i < n; ++i) cj[i] -= f * ck[i];
+    }
+  }
+  if (e == nullptr) return 0.0;
+  double y[kStackMax];
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {  // forward substitution L y = e
+    double r = (*e)(i);
+    for (Eigen::Index k = 0; k < i; ++k) r -= L[k * n + i] * y[k];
+    y[i] = r / L[i * n + i];
+    sum += y[i] * y[i];
+  }
+  return sum;
+}
+
+bool positive_definite(const Eigen::Ref<const Eigen::MatrixXd>& P) {
+  if (P.rows() <= kStackMax) return small_cholesky(P, nullptr).has_value();
+  return Eigen::LLT<Eigen::MatrixXd>(0.5 * (P + P.transpose())).info() == Eigen::Success;
+}
+
+}  // namespace
+
 std::optional<double> nees(const Eigen::Ref<const Eigen::VectorXd>& e,
                            const Eigen::Ref<const Eigen::MatrixXd>& P) {
   if (P.rows() != e.size() || P.cols() != e.size()) {
     throw std::invalid_argument("nees: P must be n x n with n = e.size()");
   }
   if (!e.allFinite() || !P.allFinite()) return std::nullopt;
+  if (P.rows() <= kStackMax) return small_cholesky(P, &e);
   const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (P + P.transpose()));
   if (llt.info() != Eigen::Success) return std::nullopt;
   const Eigen::VectorXd y = llt.matrixL().solve(e);  // e^T P^-1 e = |L^-1 e|^2
@@ -58,7 +104,7 @@ FilterHealth assess_estimation_error(const Eigen::Ref<const Eigen::VectorXd>& e,
   if (!e.allFinite() || !P.allFinite()) {
     h.status = FilterStatus::kNonFinite;
     h.reason = "non-finite estimation error or covariance";
-  } else if (Eigen::LLT<Eigen::MatrixXd>(0.5 * (P + P.transpose())).info() != Eigen::Success) {
+  } else if (!positive_definite(P)) {
     h.status = FilterStatus::kNotPositiveDefinite;
     h.reason = "P not positive definite (LLT failed)";
   } else if (e.segment<3>(state::kPos).norm() > max_position_error) {

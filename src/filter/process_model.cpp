@@ -119,7 +119,8 @@ inline void add_block_times_rows(double* __restrict out, const M3& A, const doub
 //   Q_d = Qc T + A T^2/2 + D T^3/6 (C C^T is kept: the mean attitude is not exactly orthogonal).
 template <int N>
 void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
-                          const LinearizationPoint& lp, double T, Eigen::Matrix<double, N, N>& P) {
+                                          const LinearizationPoint& lp, double T,
+                                          Eigen::Matrix<double, N, N>& P) {
   static_assert(N == state::kNx || N == state::kNxInertial);
   constexpr bool kClock = (N == state::kNx);
   constexpr int p = kPos, v = kVel, a = kAtt, b = kBa, g = kBg;
@@ -149,7 +150,8 @@ void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
   const double phi_b = 1.0 - beta_a * T + beta_a * beta_a * T2;
   const double phi_g = 1.0 - beta_g * T + beta_g * beta_g * T2;
 
-  // X = [Phi_nn Phi_nr] P, 9 x N row-major; P symmetric, so its storage is also P row-major.
+  // X = [Phi_nn Phi_nr] P, 9 x N row-major, from the 11 non-zero 3x3 blocks; P is symmetric,
+  // so its column-major storage is also P row-major.
   alignas(64) double X[9 * N] = {};
   const double* Pr = P.data();
   add_block_times_rows<N>(X, Phi_pp, Pr + p * N);
@@ -218,7 +220,7 @@ void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
   }
 
   // Navigation-navigation block: P'_nn = X_n Gn^T with Gn = Phi(0:9, 0:15); row i of P'_nn is
-  // sum_k X(i, k) Gn(:, k), an axpy over the contiguous columns of the column-major Gn.
+  // sum_k X(i, k) Gn(:, k) over the columns of the column-major Gn.
   Eigen::Matrix<double, 9, 15> Gn = Eigen::Matrix<double, 9, 15>::Zero();
   Gn.template block<3, 3>(p, p) = Phi_pp;
   Gn.template block<3, 3>(p, v) = Phi_pv;
