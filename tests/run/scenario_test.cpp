@@ -232,10 +232,8 @@ TEST(ScenarioParse, NegativeSigmaInAGradeFileNamesTheKey) {
 
 // A negative filter P0 sigma must be reported against the key the user wrote
 // (filter.position_sigma_m), at its line.
-// CORE BUG (src/run/scenario_toml.cpp, parse_scenario_table): FilterConfig::validate() failures
-// are reported with f->fail("coupling", ...), i.e. against key 'filter.coupling' (at the [filter]
-// table's line when `coupling` is absent) and with the struct field name
-// "initial_sigma.position" instead of the TOML key. This test fails until that is fixed.
+// (Regression: FilterConfig::validate() failures used to be reported against 'filter.coupling'
+// with the struct field name; parse_filter now checks each key where it is read.)
 TEST(ScenarioParse, NegativeFilterSigmaNamesTheKey) {
   const std::string msg = parse_error("[filter]\ncoupling = \"tight\"\nposition_sigma_m = -5\n");
   ASSERT_FALSE(msg.empty());
