@@ -1,13 +1,14 @@
 # analysis layer (issue 6): turns an HDF5 campaign into a report and consistency verdicts.
-# Reads only the file, through montecarlo/SCHEMA.md, so it links the core (chi-square bands,
-# units, state layout, record enums) and the HDF5 C API, never navmc_montecarlo.
+# Reads only the file, through montecarlo/SCHEMA.md: it links the core (chi-square bands, units,
+# state layout, record enums), the HDF5 C API and, from navmc_montecarlo, only its thin HDF5
+# wrapper (montecarlo/h5.hpp), never the campaign driver's schema code.
 add_library(navmc_analysis STATIC
   src/statistics.cpp
   src/campaign_file.cpp
   src/cell_analysis.cpp
   src/report.cpp)
 target_include_directories(navmc_analysis PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(navmc_analysis PUBLIC navmc::core PRIVATE navmc_options)
+target_link_libraries(navmc_analysis PUBLIC navmc::core PRIVATE navmc_montecarlo navmc_options)
 if(TARGET HDF5::HDF5)
   target_link_libraries(navmc_analysis PUBLIC HDF5::HDF5)
 else()

@@ -1,6 +1,8 @@
 // Reader of the campaign results file. Layout: montecarlo/SCHEMA.md (format navmc-campaign 1.x).
-// Only the HDF5 C API is used; identifiers are owned by the small Hid class below.
+// Only the HDF5 C API is used; identifiers are owned by navmc::mc::h5::Id (montecarlo/h5.hpp).
 #include "navmc/analysis/campaign_file.hpp"
+
+#include "navmc/montecarlo/h5.hpp"
 
 #include <hdf5.h>
 
@@ -17,58 +19,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-class Hid {
- public:
-  Hid() = default;
-  explicit Hid(hid_t id) : id_(id) {}
-  ~Hid() { reset(); }
-  Hid(const Hid&) = delete;
-  Hid& operator=(const Hid&) = delete;
-  Hid(Hid&& o) noexcept : id_(o.id_) { o.id_ = H5I_INVALID_HID; }
-  Hid& operator=(Hid&& o) noexcept {
-    if (this != &o) {
-      reset();
-      id_ = o.id_;
-      o.id_ = H5I_INVALID_HID;
-    }
-    return *this;
-  }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-  void reset() {
-    if (id_ < 0) return;
-    switch (H5Iget_type(id_)) {
-      case H5I_FILE: H5Fclose(id_); break;
-      case H5I_GROUP: H5Gclose(id_); break;
-      case H5I_DATASET: H5Dclose(id_); break;
-      case H5I_DATASPACE: H5Sclose(id_); break;
-      case H5I_DATATYPE: H5Tclose(id_); break;
-      case H5I_ATTR: H5Aclose(id_); break;
-      case H5I_GENPROP_LST: H5Pclose(id_); break;
-      default: break;
-    }
-    id_ = H5I_INVALID_HID;
-  }
-
- private:
-  hid_t id_ = H5I_INVALID_HID;
-};
-
-// Silences HDF5's automatic error printing while the reader runs (messages are our own).
-class Quiet {
- public:
-  Quiet() {
-    H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~Quiet() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
-  Quiet(const Quiet&) = delete;
-  Quiet& operator=(const Quiet&) = delete;
-
- private:
-  H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
-};
+// RAII identifiers and error silencing come from the campaign layer's thin HDF5 wrapper.
+using Hid = mc::h5::Id;
+using Quiet = mc::h5::QuietErrors;
 
 bool link_exists(hid_t loc, const std::string& path) {
   // Check each component: H5Lexists fails (not false) when an intermediate group is missing.
