@@ -186,7 +186,8 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
     s.filter = derive_filter_config(filter_imu, s.gnss, base);
     apply_bias_tuning(tuning, s.filter);
     // Fallback for derived values that no single key controls.
-    if (auto m = s.filter.validate()) f->fail(f->keys().empty() ? "coupling" : f->keys().front(), "invalid filter settings: " + *m);
+    if (auto m = s.filter.validate())
+      throw ConfigError(f->source_name() + ": [filter]: invalid derived filter settings: " + *m);
     f->finish();
   } else {
     s.filter = derive_filter_config(s.imu, s.gnss, base);
