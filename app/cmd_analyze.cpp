@@ -21,8 +21,9 @@ namespace {
 
 constexpr const char* kMatchedRule =
     "A cell is matched-model (truth and filter share every stochastic model, so the chi-square "
-    "bounds apply) when the file says so (cell attribute matched_model), when named with "
-    "--matched, or else by this rule: r_scale = q_scale = 1, filter IMU grade = truth IMU grade, "
+    "bounds apply) when named with --matched, or when the file says so (cell attribute "
+    "matched_model, written by `navmc run` since format 1.1 with its reason, see "
+    "montecarlo/SCHEMA.md), or for 1.0 files by this rule: r_scale = q_scale = 1, filter IMU grade = truth IMU grade, "
     "the truth IMU has no term the filter does not model (fixed bias, scale factor, misalignment, "
     "g-sensitivity, quantization), no correlated GPS errors (iono, tropo, sat_clock, multipath "
     "off), filter.init = \"truth\" (initial errors drawn from P0) and no jamming. Other cells are "
@@ -142,7 +143,7 @@ void add_check_command(CLI::App& app, CommandAction& action) {
         const double family = opt->analysis.alpha;
         int n_tests = 1;
         for (const analysis::CellInfo& c : file.cells())
-          n_tests = std::max(n_tests, analysis::hard_test_count(c.n_states, c.has_innovations));
+          n_tests = std::max(n_tests, analysis::hard_test_count(c.n_states, c.has_innovations || c.has_gps_whiteness));
         opt->analysis.alpha = family / n_tests;
         const std::vector<analysis::CellAnalysis> cells =
             analysis::analyze_campaign(file, opt->analysis, opt->cells);

@@ -6,7 +6,8 @@ add_library(navmc_montecarlo STATIC
   src/h5.cpp
   src/results_file.cpp
   src/results_digest.cpp
-  src/campaign_runner.cpp)
+  src/campaign_runner.cpp
+  src/matched_model.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(navmc_montecarlo PUBLIC navmc::core TBB::tbb PRIVATE navmc_options)
 if(TARGET HDF5::HDF5)

@@ -3,6 +3,9 @@
 
     navmc_plots.py CAMPAIGN.h5 SUMMARY.json OUT_DIR [--cell NAME] [--run R]
 
+--run R also selects the row of truth_states / estimate_states (format 1.1) drawn as "estimated vs
+true" for every cell; if the file holds fewer showcase runs, the first one is drawn.
+
 Reads the HDF5 campaign (layout: montecarlo/SCHEMA.md) and the summary.json written by
 `navmc analyze` (for bands and derived statistics). Writes PNGs into OUT_DIR and prints one line
 "figure: NAME.png" per file. Per-run data are read one run (one hyperslab) at a time and the
@@ -187,6 +190,76 @@ def plot_run(out_dir, g, cell, run):
         emit(out_dir, f"run{run}_{name}_{safe(cell['name'])}.png", fig)
 
 
+# Groups of the truth_states / estimate_states components (format 1.1; attributes `components`,
+# `component_units` of the datasets): (file tag, title, component indices).
+NAV_GROUPS = [
+    ("position", "Position", [0, 1, 2]),
+    ("velocity", "Velocity (NED)", [3, 4, 5]),
+    ("attitude", "Attitude (Euler z-y-x w.r.t. NED)", [6, 7, 8]),
+    ("accel_bias", "Accelerometer biases (body)", [9, 10, 11]),
+    ("gyro_bias", "Gyro drifts (body)", [12, 13, 14]),
+    ("clock", "Receiver clock", [15, 16]),
+]
+WRAPPED = {6, 8}  # roll, yaw (deg): plotted continuously
+
+
+def attr_strings(ds, name, n):
+    v = ds.attrs.get(name)
+    if v is None:
+        return [""] * n
+    return [x.decode() if isinstance(x, bytes) else str(x) for x in v]
+
+
+def trajectory_run(g, run):
+    """Row of truth_states to plot: `run` if stored, else the first (None if none)."""
+    if "truth_states" not in g or "estimate_states" not in g:
+        return None
+    k = g["truth_states"].shape[0]
+    if k == 0:
+        return None
+    return run if 0 <= run < k else 0
+
+
+def plot_truth_vs_estimate(out_dir, g, cell, run):
+    """The paper's figures 8-1 .. 8-15: estimated vs true navigation states of one run."""
+    run = trajectory_run(g, run)
+    if run is None:
+        return
+    t = g["time"][:]
+    tru = g["truth_states"][run, :, :]
+    est = g["estimate_states"][run, :, :]
+    n = min(t.size, tru.shape[0])
+    t, tru, est = t[:n], tru[:n], est[:n]
+    names = attr_strings(g["truth_states"], "components", tru.shape[1])
+    units = attr_strings(g["truth_states"], "component_units", tru.shape[1])
+    for tag, title, idx in NAV_GROUPS:
+        if max(idx) >= tru.shape[1] or not np.isfinite(tru[:, idx]).any():
+            continue
+        have_est = np.isfinite(est[:, idx]).any()
+        fig, axes = plt.subplots(len(idx), 1, figsize=(8, 2.3 * len(idx)), sharex=True, squeeze=False)
+        for c, j in enumerate(idx):
+            ax = axes[c][0]
+            shade_outage(ax, cell)
+            y_t = tru[:, j].astype(float)
+            y_e = est[:, j].astype(float)
+            if j in WRAPPED:
+                # unwrap the truth, then keep the estimate within +-180 deg of it
+                ok = np.isfinite(y_t)
+                y_t[ok] = np.degrees(np.unwrap(np.radians(y_t[ok])))
+                y_e = y_t + (y_e - y_t + 180.0) % 360.0 - 180.0
+            ax.plot(t, y_t, "k-", lw=1.0, label="true")
+            if have_est:
+                ax.plot(t, y_e, "b--", lw=0.9, label="estimated")
+            ax.set_ylabel(f"{names[j].replace('_', ' ')} ({units[j]})", fontsize=8)
+            ax.ticklabel_format(axis="y", useOffset=False, style="plain") if tag != "position" else None
+            if c == 0:
+                ax.legend(fontsize=7, loc="best")
+        axes[-1][0].set_xlabel("time since start (s)")
+        fig.suptitle(f"{title}: estimated vs true — {cell['name']}, run {run}")
+        fig.tight_layout()
+        emit(out_dir, f"truth_vs_estimate_run{run}_{tag}_{safe(cell['name'])}.png", fig)
+
+
 def plot_innovations(out_dir, g, cell):
     if "innovations" not in g:
         return
@@ -267,6 +340,7 @@ def main():
         for cell in summary["cells"]:
             g = h5[cell["group"]]
             plot_anees(a.out_dir, cell)
+            plot_truth_vs_estimate(a.out_dir, g, cell, a.run)
             if cell.get("histories"):
                 run = a.run if a.run < g["error"].shape[0] else 0
                 plot_envelopes(a.out_dir, g, cell, run)

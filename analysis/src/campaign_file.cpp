@@ -207,6 +207,17 @@ CampaignFile::CampaignFile(const std::string& path) : impl_(std::make_unique<Imp
       }
     }
     if (has_attr(gi, "matched_model")) c.matched_model = num("matched_model", 0) != 0.0;
+    c.matched_model_reason = read_string_attr(gi, "matched_model_reason");
+    c.gps_rate_hz = num("eff_gps_rate_hz", 0.0);
+    c.has_gps_whiteness = link_exists(gi, "run_whiteness_lag_sum") && link_exists(gi, "run_whiteness_lag_count") &&
+                          link_exists(gi, "run_whiteness_sq_sum") && link_exists(gi, "run_whiteness_sq_count");
+    if (link_exists(gi, "truth_states") && link_exists(gi, "estimate_states")) {
+      Hid d(H5Dopen2(gi, "truth_states", H5P_DEFAULT));
+      Hid sp(H5Dget_space(d.get()));
+      hsize_t dims[3] = {0, 0, 0};
+      if (H5Sget_simple_extent_ndims(sp.get()) == 3) H5Sget_simple_extent_dims(sp.get(), dims, nullptr);
+      c.trajectory_runs = static_cast<int>(dims[0]);
+    }
     c.has_histories = link_exists(gi, "nees") && link_exists(gi, "error");
     c.has_innovations = link_exists(gi, "innovations");
     c.has_covariance = link_exists(gi, "covariance");
@@ -416,6 +427,53 @@ RunHistory CampaignFile::read_run(const CellInfo& cell, int run, const RunFields
     }
   }
   return h;
+}
+
+std::array<WhitenessSums, kWhitenessKinds> CampaignFile::gps_whiteness(const CellInfo& cell,
+                                                                      const std::vector<int>& runs) const {
+  const Quiet quiet;
+  const hid_t f = impl_->file.get();
+  const std::string w = path_ + ": cell `" + cell.name + "`";
+  const Hid ls = open_dataset(f, path_, cell, "run_whiteness_lag_sum");
+  const Hid lc = open_dataset(f, path_, cell, "run_whiteness_lag_count");
+  const Hid qs = open_dataset(f, path_, cell, "run_whiteness_sq_sum");
+  const Hid qc = open_dataset(f, path_, cell, "run_whiteness_sq_count");
+  const std::vector<hsize_t> dims = extent(ls);
+  if (dims.size() != 3 || dims[1] != kWhitenessKinds || dims[2] != kWhitenessLags)
+    throw AnalysisInputError(fmt::format("{}: dataset `run_whiteness_lag_sum` is not [R, {}, {}]", w,
+                                         kWhitenessKinds, kWhitenessLags));
+  std::array<WhitenessSums, kWhitenessKinds> out{};
+  // Blocks of runs: a few hundred KiB whatever R is.
+  constexpr hsize_t kBlock = 4096;
+  const hsize_t K = kWhitenessKinds, L = kWhitenessLags;
+  std::vector<double> a(kBlock * K * L), c(kBlock * K);
+  std::vector<std::int64_t> b(kBlock * K * L), d(kBlock * K);
+  std::size_t i = 0;
+  while (i < runs.size()) {
+    const hsize_t first = static_cast<hsize_t>(runs[i]);
+    hsize_t last = first;  // the block covers runs [first, first + kBlock)
+    std::size_t j = i;
+    while (j < runs.size() && static_cast<hsize_t>(runs[j]) < first + kBlock) last = static_cast<hsize_t>(runs[j++]);
+    if (last >= dims[0]) throw AnalysisInputError(fmt::format("{}: run {} outside run_whiteness_*", w, last));
+    const hsize_t n = last - first + 1;
+    read_slab(ls, H5T_NATIVE_DOUBLE, {first, 0, 0}, {n, K, L}, a.data(), w + " run_whiteness_lag_sum");
+    read_slab(lc, H5T_NATIVE_INT64, {first, 0, 0}, {n, K, L}, b.data(), w + " run_whiteness_lag_count");
+    read_slab(qs, H5T_NATIVE_DOUBLE, {first, 0}, {n, K}, c.data(), w + " run_whiteness_sq_sum");
+    read_slab(qc, H5T_NATIVE_INT64, {first, 0}, {n, K}, d.data(), w + " run_whiteness_sq_count");
+    for (; i < j; ++i) {
+      const hsize_t r = static_cast<hsize_t>(runs[i]) - first;
+      for (hsize_t m = 0; m < K; ++m) {
+        WhitenessSums& s = out[m];
+        for (hsize_t l = 0; l < L; ++l) {
+          s.lag_sum[l] += a[(r * K + m) * L + l];
+          s.lag_count[l] += b[(r * K + m) * L + l];
+        }
+        s.sq_sum += c[r * K + m];
+        s.sq_count += d[r * K + m];
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace navmc::analysis

@@ -272,9 +272,14 @@ bool is_matched_model(const CampaignFile& file, const CellInfo& cell, const Anal
       return true;
     }
   if (cell.matched_model) {
-    reason = *cell.matched_model ? "file attribute matched_model = 1" : "file attribute matched_model = 0";
+    // Written by the driver (format >= 1.1), which evaluated the rule on the cell's scenario.
+    reason = !cell.matched_model_reason.empty()
+                 ? cell.matched_model_reason
+                 : (*cell.matched_model ? "file attribute matched_model = 1" : "file attribute matched_model = 0");
     return *cell.matched_model;
   }
+  // Fallback for format 1.0 files (no attribute): the same rule, on the scenario re-read from the
+  // campaign text stored in the file.
   std::vector<std::string> why;
   if (cell.r_scale != 1.0) why.push_back(fmt::format("r_scale = {}", cell.r_scale));
   if (cell.q_scale != 1.0) why.push_back(fmt::format("q_scale = {}", cell.q_scale));
@@ -534,6 +539,7 @@ CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell, const 
     for (std::size_t m = 0; m < 3; ++m) {
       WhitenessSummary w;
       w.kind = kinds[m];
+      w.lag_interval_s = cell.record_interval;
       w.samples = white[m].samples();
       w.arcs = arcs[m];
       w.available = w.arcs > 0;
@@ -548,6 +554,17 @@ CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell, const 
             boost::math::chi_squared(static_cast<double>(opt.max_lag)), opt.alpha));
       }
       if (w.available || m < 2) a.whiteness.push_back(w);
+    }
+  }
+
+  // ---- whiteness at lags of GPS epochs (run engine sums, format >= 1.1) ----
+  if (cell.has_gps_whiteness && !ok.empty()) {
+    const std::array<WhitenessSums, kWhitenessKinds> sums = file.gps_whiteness(cell, ok);
+    const char* kinds[3] = {"pseudorange", "pseudorange_rate", "fix_component"};
+    const double dt = cell.gps_rate_hz > 0.0 ? 1.0 / cell.gps_rate_hz : kNaN;
+    for (std::size_t m = 0; m < 3; ++m) {
+      WhitenessSummary w = gps_whiteness_summary(sums[m], kinds[m], dt, opt.alpha);
+      if (w.available) a.gps_whiteness.push_back(std::move(w));
     }
   }
 
@@ -678,9 +695,47 @@ CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell, const 
   return a;
 }
 
-int hard_test_count(int n_states, bool innovations) {
+int hard_test_count(int n_states, bool whiteness) {
   // ANEES, blocks (6 or 5), NIS, states' variance ratio, states' t-test, credibility, whiteness x2
-  return 1 + (n_states == kNx ? 6 : 5) + 1 + 2 + 1 + (innovations ? 2 : 0);
+  return 1 + (n_states == kNx ? 6 : 5) + 1 + 2 + 1 + (whiteness ? 2 : 0);
+}
+
+WhitenessSummary gps_whiteness_summary(const WhitenessSums& sums, const std::string& kind,
+                                       double gps_interval_s, double alpha) {
+  WhitenessSummary w;
+  w.kind = kind;
+  w.gps_epochs = true;
+  w.lag_interval_s = gps_interval_s;
+  w.samples = sums.sq_count;
+  w.available = sums.sq_count > 0 && sums.lag_count[0] > 0;
+  if (!w.available) return w;
+  WhitenessResult& r = w.result;
+  const double L = static_cast<double>(kWhitenessLags);
+  r.z = normal_two_sided_quantile(alpha / L);
+  double worst = -1.0, q = 0.0;
+  for (int l = 1; l <= kWhitenessLags; ++l) {
+    const std::size_t i = static_cast<std::size_t>(l - 1);
+    const double rho = sums.rho(l);
+    const long long n = sums.lag_count[i];
+    const double bound = n > 0 ? r.z / std::sqrt(static_cast<double>(n)) : kNaN;
+    r.rho.push_back(rho);
+    r.pairs.push_back(n);
+    r.bound.push_back(bound);
+    if (std::isfinite(rho) && n > 0) {
+      q += static_cast<double>(n) * rho * rho;
+      const double ratio = std::abs(rho) / bound;
+      if (ratio > worst) {
+        worst = ratio;
+        r.worst_lag = l;
+        r.worst_ratio = ratio;
+        r.positive = rho >= 0.0;
+      }
+    }
+  }
+  r.passed = !(r.worst_ratio > 1.0);
+  w.portmanteau_q = q;
+  w.portmanteau_critical = boost::math::quantile(boost::math::complement(boost::math::chi_squared(L), alpha));
+  return w;
 }
 
 std::vector<Failure> hard_test_failures(const CellAnalysis& a) {
@@ -725,11 +780,13 @@ std::vector<Failure> hard_test_failures(const CellAnalysis& a) {
                          c.ii_band.hi, c.value.nci_db, c.nci_upper);
     f.push_back({a.info.name, "Li-Zhao credibility", fmt::format("{}: {}", to_string(a.credibility.verdict), d)});
   }
-  for (const WhitenessSummary& w : a.whiteness)
+  // The GPS-epoch test replaces the record-epoch one when the file has it.
+  for (const WhitenessSummary& w : a.gps_whiteness.empty() ? a.whiteness : a.gps_whiteness)
     if (w.available && !w.result.passed)
       f.push_back({a.info.name, "whiteness " + w.kind,
-                   fmt::format("rho({}) = {:+.4f}, {:.2f} x the bound {:.4f} ({} pairs; {})",
-                               w.result.worst_lag,
+                   fmt::format("rho({} {} = {:.3g} s) = {:+.4f}, {:.2f} x the bound {:.4f} ({} pairs; {})",
+                               w.result.worst_lag, w.gps_epochs ? "GPS epochs" : "record epochs",
+                               w.result.worst_lag * w.lag_interval_s,
                                w.result.rho[static_cast<std::size_t>(w.result.worst_lag - 1)],
                                w.result.worst_ratio,
                                w.result.bound[static_cast<std::size_t>(w.result.worst_lag - 1)],

@@ -255,7 +255,7 @@ std::vector<Failure> check_campaign(const std::vector<CellAnalysis>& cells, std:
   std::vector<Failure> all;
   for (const CellAnalysis& a : cells) {
     const std::vector<Failure> f = hard_test_failures(a);
-    const int n_tests = hard_test_count(a.info.n_states, a.info.has_innovations);
+    const int n_tests = hard_test_count(a.info.n_states, a.info.has_innovations || a.info.has_gps_whiteness);
     if (!a.matched) {
       text += fmt::format("SKIP  {}: {} ({} ok runs; {} tests would fail)\n", a.info.name,
                           a.matched_reason, a.n_ok, f.size());
@@ -367,17 +367,33 @@ ReportResult write_report(const CampaignFile& file, const std::vector<CellAnalys
       json_series(j, a.nis);
     }
     j.kv("pooled_nis", a.pooled_nis).kv("pooled_nis_dof", a.pooled_nis_dof).band("pooled_nis_band", a.pooled_nis_band);
-    j.key("whiteness").arr();
-    for (const WhitenessSummary& w : a.whiteness) {
-      j.obj().kv("kind", w.kind).kv("available", w.available).kv("arcs", w.arcs).kv("samples", w.samples);
-      if (w.available) {
-        j.kv_array("rho", w.result.rho).kv_array("bound", w.result.bound);
-        j.kv("z", w.result.z).kv("worst_lag", w.result.worst_lag).kv("worst_ratio", w.result.worst_ratio);
-        j.kv("passed", w.result.passed).kv("portmanteau_q", w.portmanteau_q).kv("portmanteau_critical", w.portmanteau_critical);
+    auto json_white = [&](const char* key, const std::vector<WhitenessSummary>& ws, bool hard) {
+      j.key(key).arr();
+      for (const WhitenessSummary& w : ws) {
+        j.obj().kv("kind", w.kind).kv("available", w.available).kv("samples", w.samples);
+        if (!w.gps_epochs) j.kv("arcs", w.arcs);
+        j.kv("lag_unit", w.gps_epochs ? "GPS epochs" : "record epochs").kv("lag_interval_s", w.lag_interval_s);
+        j.kv("hard_test", hard);
+        if (w.available) {
+          std::vector<double> lags, lag_s, pairs;
+          for (std::size_t l = 0; l < w.result.rho.size(); ++l) {
+            lags.push_back(static_cast<double>(l + 1));
+            lag_s.push_back(static_cast<double>(l + 1) * w.lag_interval_s);
+            pairs.push_back(static_cast<double>(w.result.pairs[l]));
+          }
+          j.kv_array("lags", lags).kv_array("lags_s", lag_s).kv_array("pairs", pairs);
+          j.kv_array("rho", w.result.rho).kv_array("bound", w.result.bound);
+          j.kv("z", w.result.z).kv("worst_lag", w.result.worst_lag).kv("worst_lag_s", w.result.worst_lag * w.lag_interval_s);
+          j.kv("worst_ratio", w.result.worst_ratio);
+          j.kv("passed", w.result.passed).kv("portmanteau_q", w.portmanteau_q).kv("portmanteau_critical", w.portmanteau_critical);
+        }
+        j.end();
       }
       j.end();
-    }
-    j.end();
+    };
+    json_white("whiteness", a.whiteness, a.gps_whiteness.empty());
+    json_white("gps_whiteness", a.gps_whiteness, true);
+    j.kv("trajectory_runs", a.info.trajectory_runs);
     j.key("states").arr();
     for (const StateConsistency& s : a.states) {
       j.obj().kv("name", s.name).kv("unit", s.unit).kv("mean_normalized_variance_ratio", s.mean_normalized_ratio);
@@ -584,10 +600,30 @@ ReportResult write_report(const CampaignFile& file, const std::vector<CellAnalys
       md << fmt::format("Pooled NIS over all epochs and runs: {:.4f} per dof ({} dof; χ² band {}). Reported only: "
                         "this band is so narrow that linearisation effects can exceed it.\n\n",
                         a.pooled_nis, a.pooled_nis_dof, band_str(a.pooled_nis_band, 4));
+    for (const WhitenessSummary& w : a.gps_whiteness) {
+      md << fmt::format("Whiteness of normalised {} innovations at consecutive **GPS epochs** (lags 1..{} GPS "
+                        "epochs = {:.3g}..{:.3g} s; {} samples, {} pairs at lag 1; pooled over the ok runs; "
+                        "hard test): ρ(l) = ",
+                        w.kind, w.result.rho.size(), w.lag_interval_s,
+                        w.lag_interval_s * static_cast<double>(w.result.rho.size()), w.samples,
+                        w.result.pairs.empty() ? 0 : w.result.pairs[0]);
+      for (std::size_t l = 0; l < w.result.rho.size(); ++l) md << (l ? ", " : "") << fmt::format("{:+.4f}", w.result.rho[l]);
+      md << fmt::format("; bound ±{:.4f} at lag 1 (z = {:.3f}/√N_l, Bonferroni over lags). Portmanteau Q = {:.1f} "
+                        "(χ²({}) critical {:.1f}). Verdict: {}.\n\n",
+                        w.result.bound.empty() ? 0.0 : w.result.bound[0], w.result.z, w.portmanteau_q,
+                        w.result.rho.size(), w.portmanteau_critical,
+                        w.result.passed ? "white"
+                                        : fmt::format("**not white** at lag {} ({:.3g} s, {:.2f} × bound, {})",
+                                                      w.result.worst_lag, w.result.worst_lag * w.lag_interval_s,
+                                                      w.result.worst_ratio,
+                                                      w.result.positive ? "positively correlated" : "negatively correlated"));
+    }
     for (const WhitenessSummary& w : a.whiteness) {
       if (!w.available) continue;
-      md << fmt::format("Whiteness of normalised {} innovations ({} per-channel arcs, {} samples): ρ̄(1..{}) = ",
-                        w.kind, w.arcs, w.samples, w.result.rho.size());
+      md << fmt::format("Whiteness of normalised {} innovations at consecutive record epochs (lag {:.3g} s{}; {} "
+                        "per-channel arcs, {} samples): ρ̄(1..{}) = ",
+                        w.kind, w.lag_interval_s, a.gps_whiteness.empty() ? "" : ", reported only", w.arcs,
+                        w.samples, w.result.rho.size());
       for (std::size_t l = 0; l < w.result.rho.size(); ++l) md << (l ? ", " : "") << fmt::format("{:+.3f}", w.result.rho[l]);
       md << fmt::format("; bound ±{:.3f} at lag 1 (z = {:.3f}, Bonferroni over lags). Portmanteau Q = {:.1f} "
                         "(χ²({}) critical {:.1f}). Verdict: {}.\n\n",
@@ -680,6 +716,18 @@ ReportResult write_report(const CampaignFile& file, const std::vector<CellAnalys
     }
     const std::string c = safe(a.info.name);
     md << fig("anees_" + c + ".png") << fig("envelopes_" + c + ".png") << fig("innovations_" + c + ".png");
+    if (a.info.trajectory_runs > 0) {
+      const int tr = ro.plot_run >= 0 && ro.plot_run < a.info.trajectory_runs ? ro.plot_run : 0;
+      std::string figs;
+      for (const char* g : {"position", "velocity", "attitude", "accel_bias", "gyro_bias", "clock"})
+        figs += fig(fmt::format("truth_vs_estimate_run{}_{}_{}.png", tr, g, c));
+      if (!figs.empty())
+        md << "\nEstimated vs true navigation states, run " << tr
+           << " (paper figures 8-1 to 8-15; outage shaded):\n" << figs;
+    } else if (res.figures) {
+      md << "\n(No estimated-vs-true figures: the file stores no truth/estimate histories — format 1.0, or "
+            "`[output] trajectory_runs = 0`.)\n";
+    }
     if (a.info.name == plot_cell) {
       md << "\nRun " << ro.plot_run << " of this cell (estimate minus truth with the filter's ±3σ):\n";
       for (const char* g : {"position", "velocity", "attitude", "accel_bias", "gyro_bias", "clock"})

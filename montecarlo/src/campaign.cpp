@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace navmc::mc {
@@ -150,6 +151,21 @@ struct Exclusion {
   std::string where;
 };
 
+}  // namespace
+
+std::optional<std::string> OutputOptions::validate() const {
+  if (compression_level < 0 || compression_level > 9)
+    return fmt::format("output.compression_level = {}: must be in 0..9 (deflate level)", compression_level);
+  if (trajectory_runs < 0)
+    return fmt::format("output.trajectory_runs = {}: must be >= 0 (runs per cell whose truth and "
+                       "estimate histories are stored; 0 disables)", trajectory_runs);
+  if (every_n_gps_epochs && *every_n_gps_epochs < 1)
+    return fmt::format("output.every_n_gps_epochs = {}: must be >= 1", *every_n_gps_epochs);
+  return std::nullopt;
+}
+
+namespace {
+
 void parse_output(const TomlTable& t, OutputOptions& o) {
   if (t.has("every_n_gps_epochs") && t.has("record_interval_s"))
     t.fail("record_interval_s", "give either every_n_gps_epochs or record_interval_s, not both");
@@ -168,6 +184,11 @@ void parse_output(const TomlTable& t, OutputOptions& o) {
   if (level < 0 || level > 9) t.fail("compression_level", "must be in 0..9 (deflate level)");
   o.compression_level = static_cast<int>(level);
   o.innovations = t.get_bool("innovations", o.innovations);
+  const long long k = t.get_int("trajectory_runs", o.trajectory_runs);
+  if (k < 0 || k > std::numeric_limits<int>::max())
+    t.fail("trajectory_runs", "must be >= 0 (runs per cell whose truth and estimate are stored; 0 disables)");
+  o.trajectory_runs = static_cast<int>(k);
+  if (auto m = o.validate()) t.fail("trajectory_runs", *m);
   t.finish();
 }
 

@@ -5,11 +5,13 @@
 #include "navmc/config/toml_table.hpp"
 #include "navmc/filter/state_layout.hpp"
 #include "navmc/montecarlo/h5.hpp"
+#include "navmc/montecarlo/matched_model.hpp"
 #include "navmc/version.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -83,7 +85,10 @@ std::string cell_group_name(int index) { return fmt::format("cell_{:04d}", index
 
 // ---- dataset catalogue ----
 
-enum class Shape { kRun, kRunEpoch, kRunEpochW, kRunEpochCov, kEpoch, kEpochW, kInnovations, kSlots, kSlotIndex };
+// kRunKind: [R, kinds]; kRunKindLag: [R, kinds, lags]; kShowcase: [K, E, width] for the first K
+// = min(trajectory_runs, R) runs.
+enum class Shape { kRun, kRunEpoch, kRunEpochW, kRunEpochCov, kEpoch, kEpochW, kInnovations, kSlots, kSlotIndex,
+                   kRunKind, kRunKindLag, kShowcase };
 enum class Fill { kNaN, kZero, kMinus1 };
 enum class Kind { kF64, kF32, kI64, kI32, kI16, kI8, kU8, kU32, kReason, kInnovation };
 
@@ -123,6 +128,11 @@ const std::vector<Def>& cell_defs() {
       {"run_final_nees", Shape::kRun, 0, Kind::kF64, Fill::kNaN, "", "full-state NEES at the last record", false},
       {"run_innovation_start", Shape::kRun, 0, Kind::kI64, Fill::kMinus1, "", "first row of the run in `innovations`", true},
       {"run_innovation_count", Shape::kRun, 0, Kind::kI64, Fill::kZero, "", "rows of the run in `innovations`", true},
+      // innovation whiteness over every GPS epoch of the run (format 1.1)
+      {"run_whiteness_lag_sum", Shape::kRunKindLag, 0, Kind::kF64, Fill::kZero, "", "sum over consecutive-GPS-epoch pairs of z(k) z(k-l), z = nu/sqrt(S) accepted, per kind (innovation_kinds) and lag l = 1..10 GPS epochs", false},
+      {"run_whiteness_lag_count", Shape::kRunKindLag, 0, Kind::kI64, Fill::kZero, "", "number of pairs N_l in run_whiteness_lag_sum", false},
+      {"run_whiteness_sq_sum", Shape::kRunKind, 0, Kind::kF64, Fill::kZero, "", "sum of z^2 over every accepted normalised innovation of the run, per kind", false},
+      {"run_whiteness_sq_count", Shape::kRunKind, 0, Kind::kI64, Fill::kZero, "", "number of accepted normalised innovations in run_whiteness_sq_sum, per kind", false},
       // per epoch of the cell
       {"time", Shape::kEpoch, 0, Kind::kF64, Fill::kNaN, "s", "record time since run start (identical for every run of the cell)", false},
       // per run and epoch (store = "full")
@@ -142,6 +152,9 @@ const std::vector<Def>& cell_defs() {
       {"innovation_offset", Shape::kRunEpoch, 0, Kind::kI64, Fill::kMinus1, "", "first row of the epoch in `innovations`", true},
       {"innovation_count", Shape::kRunEpoch, 0, Kind::kI16, Fill::kZero, "", "rows of the epoch in `innovations`", true},
       {"innovations", Shape::kInnovations, 0, Kind::kInnovation, Fill::kZero, "", "every scalar processed: prn, kind (innovation_kinds), accepted, normalized = nu/sqrt(S)", true},
+      // showcase runs (format 1.1, both store modes)
+      {"truth_states", Shape::kShowcase, kNavComponents, Kind::kF64, Fill::kNaN, "see component_units", "true navigation state of the first K runs in human units (components)", false},
+      {"estimate_states", Shape::kShowcase, kNavComponents, Kind::kF64, Fill::kNaN, "see component_units", "filter estimate of the same, same components (clock NaN for 15-state filters)", false},
       // statistics
       {"stats/accumulator", Shape::kSlots, kAccWidth, Kind::kF64, Fill::kZero, "see columns", "Welford accumulator, two alternating slots [slot, epoch, column]", false},
       {"stats/accumulator_last_run", Shape::kSlotIndex, 0, Kind::kI64, Fill::kMinus1, "", "run index of the last run folded into each slot", false},
@@ -179,12 +192,12 @@ hid_t file_type(Kind k) {
 
 bool is_epoch_axis_dataset(Shape s) {
   return s == Shape::kRunEpoch || s == Shape::kRunEpochW || s == Shape::kRunEpochCov ||
-         s == Shape::kEpoch || s == Shape::kEpochW || s == Shape::kSlots;
+         s == Shape::kEpoch || s == Shape::kEpochW || s == Shape::kSlots || s == Shape::kShowcase;
 }
 // Index of the epoch axis.
 int epoch_axis(Shape s) { return (s == Shape::kEpoch || s == Shape::kEpochW) ? 0 : 1; }
 
-void create_cell_dataset(const h5::Id& group, const Def& d, hsize_t runs, int deflate) {
+void create_cell_dataset(const h5::Id& group, const Def& d, hsize_t runs, hsize_t showcase_runs, int deflate) {
   h5::DatasetSpec spec;
   const hsize_t R = runs;
   const hsize_t w = static_cast<hsize_t>(d.width);
@@ -234,12 +247,25 @@ void create_cell_dataset(const h5::Id& group, const Def& d, hsize_t runs, int de
       spec.dims = {2};
       spec.chunk = {2};
       break;
+    case Shape::kRunKind:
+      spec.dims = {R, kWhitenessKinds};
+      spec.chunk = {std::min<hsize_t>(R, 1024), kWhitenessKinds};
+      break;
+    case Shape::kRunKindLag:
+      spec.dims = {R, kWhitenessKinds, kWhitenessLags};
+      spec.chunk = {std::min<hsize_t>(R, 256), kWhitenessKinds, kWhitenessLags};
+      break;
+    case Shape::kShowcase:
+      spec.dims = {showcase_runs, 0, w};
+      spec.max_dims = {showcase_runs, kUnlimited, w};
+      spec.chunk = {1, 256, w};
+      break;
   }
   // Compress the bulky histories; run flags and the accumulator stay uncompressed (small,
   // rewritten often).
   const bool compress = d.shape == Shape::kRunEpoch || d.shape == Shape::kRunEpochW ||
                         d.shape == Shape::kRunEpochCov || d.shape == Shape::kInnovations ||
-                        d.shape == Shape::kEpochW;
+                        d.shape == Shape::kEpochW || d.shape == Shape::kShowcase;
   spec.deflate = compress ? deflate : 0;
   const double nan = kNaN;
   const std::int64_t minus1 = -1;
@@ -274,6 +300,22 @@ void create_cell_dataset(const h5::Id& group, const Def& d, hsize_t runs, int de
     h5::write_attr(ds, "frame", "local-level NED at the true position (attitude: Euler z-y-x w.r.t. NED)");
   }
   if (name == "stats/accumulator") h5::write_attr(ds, "columns", accumulator_column_names());
+  if (d.shape == Shape::kShowcase) {
+    h5::write_attr(ds, "components", std::vector<std::string>(kNavComponentNames.begin(), kNavComponentNames.end()));
+    h5::write_attr(ds, "component_units", std::vector<std::string>(kNavComponentUnits.begin(), kNavComponentUnits.end()));
+    h5::write_attr(ds, "frame",
+                   "geodetic (WGS84) latitude/longitude/height; velocity NED at the state's own position; "
+                   "attitude Euler z-y-x of body w.r.t. that NED; biases body axes");
+    h5::write_attr(ds, "runs", "row k is run index k (the first K runs of the cell)");
+  }
+  if (d.shape == Shape::kRunKind || d.shape == Shape::kRunKindLag) {
+    h5::write_attr(ds, "kinds", std::vector<std::string>{"pseudorange", "pseudorange_rate", "fix_component"});
+    if (d.shape == Shape::kRunKindLag) {
+      std::vector<std::int64_t> lags;
+      for (int l = 1; l <= kWhitenessLags; ++l) lags.push_back(l);
+      h5::write_attr(ds, "lags_gps_epochs", lags);
+    }
+  }
   if (name == "nees_block" || name == "stats/nees_block_mean") {
     std::vector<std::string> b(kNeesBlockNames.begin(), kNeesBlockNames.end());
     h5::write_attr(ds, "blocks", b);
@@ -338,6 +380,9 @@ void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   }
   h5::write_attr(g, "eff_jamming_time_s", jt);
   h5::write_attr(g, "eff_jamming_js_db", js);
+  const MatchedModel m = matched_model(s);
+  h5::write_attr(g, "matched_model", static_cast<std::int64_t>(m.matched ? 1 : 0));
+  h5::write_attr(g, "matched_model_reason", m.reason);
 }
 
 void write_session_attrs(const h5::Id& f, const SessionInfo& s) {
@@ -464,8 +509,12 @@ struct ResultsWriter::Impl {
   bool closed = false;
 
   bool stored(const Def& d) const { return stored_in(d, campaign->cells[static_cast<std::size_t>(cell)]); }
+  hsize_t showcase_runs() const {
+    return std::min<hsize_t>(static_cast<hsize_t>(std::max(0, campaign->output.trajectory_runs)), campaign->runs);
+  }
   bool stored_in(const Def& d, const Cell& c) const {
     if (d.per_epoch_history && campaign->store == StoreMode::kSummary) return false;
+    if (d.shape == Shape::kShowcase && showcase_runs() == 0) return false;
     const std::string n = d.name;
     if (n == "covariance") return campaign->store == StoreMode::kFull && c.scenario.record.full_covariance;
     if (!campaign->output.innovations &&
@@ -485,7 +534,7 @@ struct ResultsWriter::Impl {
       write_cell_attrs(g, c, cell_spec);
       h5::Id stats = h5::create_group(g, "stats");
       for (const Def& d : cell_defs())
-        if (stored_in(d, cell_spec)) create_cell_dataset(g, d, c.runs, deflate);
+        if (stored_in(d, cell_spec)) create_cell_dataset(g, d, c.runs, showcase_runs(), deflate);
     }
   }
 
@@ -638,6 +687,37 @@ void ResultsWriter::Impl::write_run(int cell_index, const RunResult& run, const 
       innovation_end = innov_start + static_cast<std::int64_t>(m);
     }
   }
+  {
+    std::array<double, kWhitenessKinds * kWhitenessLags> lsum{};
+    std::array<std::int64_t, kWhitenessKinds * kWhitenessLags> lcount{};
+    std::array<double, kWhitenessKinds> qsum{};
+    std::array<std::int64_t, kWhitenessKinds> qcount{};
+    for (int m = 0; m < kWhitenessKinds; ++m) {
+      const WhitenessSums& w = run.whiteness[static_cast<std::size_t>(m)];
+      for (int l = 0; l < kWhitenessLags; ++l) {
+        lsum[static_cast<std::size_t>(m * kWhitenessLags + l)] = w.lag_sum[static_cast<std::size_t>(l)];
+        lcount[static_cast<std::size_t>(m * kWhitenessLags + l)] = w.lag_count[static_cast<std::size_t>(l)];
+      }
+      qsum[static_cast<std::size_t>(m)] = w.sq_sum;
+      qcount[static_cast<std::size_t>(m)] = w.sq_count;
+    }
+    const hsize_t K = kWhitenessKinds, L = kWhitenessLags;
+    h5::write(d("run_whiteness_lag_sum"), H5T_NATIVE_DOUBLE, {r, 0, 0}, {1, K, L}, lsum.data());
+    h5::write(d("run_whiteness_lag_count"), H5T_NATIVE_INT64, {r, 0, 0}, {1, K, L}, lcount.data());
+    h5::write(d("run_whiteness_sq_sum"), H5T_NATIVE_DOUBLE, {r, 0}, {1, K}, qsum.data());
+    h5::write(d("run_whiteness_sq_count"), H5T_NATIVE_INT64, {r, 0}, {1, K}, qcount.data());
+  }
+  if (has("truth_states") && r < showcase_runs() && n > 0) {
+    const hsize_t w = kNavComponents;
+    std::vector<double> tr(n * w), es(n * w);
+    for (hsize_t k = 0; k < n; ++k)
+      for (hsize_t j = 0; j < w; ++j) {
+        tr[k * w + j] = run.records[k].truth_states[j];
+        es[k * w + j] = run.records[k].estimate_states[j];
+      }
+    h5::write(d("truth_states"), H5T_NATIVE_DOUBLE, {r, 0, 0}, {1, n, w}, tr.data());
+    h5::write(d("estimate_states"), H5T_NATIVE_DOUBLE, {r, 0, 0}, {1, n, w}, es.data());
+  }
   if (has("run_innovation_start")) {
     std::int64_t count = 0;
     for (const EpochRecord& e : run.records) count += static_cast<std::int64_t>(e.innovations.size());
@@ -717,6 +797,7 @@ ResultsWriter::~ResultsWriter() {
 
 std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, const Campaign& c,
                                                      const SessionInfo& session) {
+  if (auto m = c.output.validate()) throw ConfigError(c.file_path + ": " + *m);
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->campaign = &c;
@@ -758,6 +839,10 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
       std::int64_t v[2] = {0, 0};
       if (!a.valid() || H5Aread(a.get(), H5T_NATIVE_INT64, v) < 0 || v[0] != kFormatMajor)
         throw ConfigError(path + ": cannot --resume: file format version differs");
+      // A file of an older minor version lacks datasets this writer fills for every run.
+      if (v[1] != kFormatMinor)
+        throw ConfigError(fmt::format("{}: cannot --resume: written in format {}.{}, this navmc writes {}.{} "
+                                      "(use --force to start over)", path, v[0], v[1], kFormatMajor, kFormatMinor));
     }
     if (h5::read_attr_string(f, "campaign_text") != c.text) mismatch("the campaign file text");
     if (h5::read_attr_string(f, "scenario_text") != c.scenario_text) mismatch("the scenario file text");

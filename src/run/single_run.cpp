@@ -175,6 +175,32 @@ Eigen::Vector3d attitude_error_rpy_deg(const Eigen::Matrix3d& C_n_e, const NavSt
          units::kDeg;
 }
 
+// Navigation state in human units (NavComponent order); clock NaN when `has_clock` is false.
+NavComponents nav_components(const EarthModel& earth, const NavState& x, const InertialBiases& b,
+                             const ClockState& clock, bool has_clock) {
+  NavComponents c = nan_nav_components();
+  const Geodetic g = earth.ecef_to_geodetic(x.r_eb_e);
+  const Eigen::Matrix3d C_n_e = EarthModel::C_n_e(g.lat, g.lon);
+  const Eigen::Vector3d v_eb_n = C_n_e.transpose() * x.v_eb_e;
+  const Euler e = dcm_to_euler(C_n_e.transpose() * x.C_b_e);
+  c[kNavLat] = g.lat / units::kDeg;
+  c[kNavLon] = g.lon / units::kDeg;
+  c[kNavHeight] = g.h;
+  for (int i = 0; i < 3; ++i) {
+    c[static_cast<std::size_t>(kNavVelN + i)] = v_eb_n(i);
+    c[static_cast<std::size_t>(kNavAccelBiasX + i)] = b.b_a(i);
+    c[static_cast<std::size_t>(kNavGyroBiasX + i)] = b.b_g(i) / units::kDegPerHour;
+  }
+  c[kNavRoll] = wrap_pi(e.roll) / units::kDeg;
+  c[kNavPitch] = e.pitch / units::kDeg;
+  c[kNavYaw] = wrap_pi(e.yaw) / units::kDeg;
+  if (has_clock) {
+    c[kNavClockBias] = clock.bias;
+    c[kNavClockDrift] = clock.drift;
+  }
+  return c;
+}
+
 constexpr std::array<std::pair<int, int>, kNeesBlocks> kBlocks = {{{state::kPos, 3},
                                                                    {state::kVel, 3},
                                                                    {state::kAtt, 3},
@@ -228,6 +254,7 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
     const std::size_t n_imu = truth.imu.size();
     const int per_gps = prep.imu_per_gps;
     long long sat_sum = 0;
+    WhitenessTracker whiteness;  // fixed storage, allocated once per run
     res.min_satellites = std::numeric_limits<int>::max();
     const double nan = std::numeric_limits<double>::quiet_NaN();
 
@@ -253,6 +280,12 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
         if (upd.performed) ++res.updates;
         res.measurements += upd.n_accepted + upd.n_rejected;
         res.rejected += upd.n_rejected;
+        int component = 0;  // loosely coupled fix components are channels by position
+        for (const filter::ScalarInnovation& s : upd.scalars) {
+          const int kind = static_cast<int>(s.kind);
+          const int channel = s.kind == filter::MeasurementKind::kPosition ? component++ : s.prn;
+          if (s.accepted) whiteness.add(gps_k, kind, channel, s.normalized);
+        }
 
         if (!nav.health().ok()) {
           res.status = RunStatus::kDiverged;
@@ -297,6 +330,8 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
           r.innovations.reserve(upd.scalars.size());
           for (const auto& s : upd.scalars)
             r.innovations.push_back({s.prn, s.kind, static_cast<float>(s.normalized), s.accepted});
+          r.truth_states = nav_components(earth, x, b_true, c_true, true);
+          r.estimate_states = nav_components(earth, nav.nav(), nav.biases(), nav.clock(), n == state::kNx);
           res.records.push_back(std::move(r));
           if (sc.record.full_covariance) res.covariances.push_back(P);
         }
@@ -304,6 +339,7 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
       if (k == n_imu) break;
       nav.propagate(imu.measure(truth.imu[k]));
     }
+    res.whiteness = whiteness.sums();
     res.mean_satellites = res.gps_epochs > 0 ? static_cast<double>(sat_sum) / res.gps_epochs : 0.0;
     if (res.gps_epochs == 0) res.min_satellites = 0;
   } catch (const std::exception& ex) {

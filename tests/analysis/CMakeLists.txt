@@ -30,3 +30,17 @@ if(TARGET navmc)
     analysis_check_skips_mismatched analysis_analyze_report PROPERTIES
     LABELS consistency TIMEOUT 120 FIXTURES_REQUIRED analysis_consistency_h5)
 endif()
+
+# GPS-epoch innovation whiteness: tracker bookkeeping, matched passes, correlated errors fail (~5 s).
+add_navmc_test(NAME analysis_gps_whiteness_test SOURCES gps_whiteness_test.cpp LIBS navmc_analysis TIMEOUT 60)
+
+# `navmc analyze` peak RSS far below the uncompressed histories of a fabricated ~490 MB file.
+if(TARGET navmc)
+  add_navmc_test(NAME analysis_streaming_memory_test SOURCES streaming_memory_test.cpp
+                 LIBS navmc_montecarlo TIMEOUT 120)
+  target_compile_definitions(analysis_streaming_memory_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
+  add_dependencies(analysis_streaming_memory_test navmc)
+endif()
+
+# Format 1.1: showcase truth/estimate histories, GPS-epoch whiteness sums, matched_model; 1.0 files still read (~3 s).
+add_navmc_test(NAME analysis_format_1_1_test SOURCES format_1_1_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)

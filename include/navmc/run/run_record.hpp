@@ -4,11 +4,13 @@
 
 #include "navmc/filter/filter_types.hpp"
 #include "navmc/filter/state_layout.hpp"
+#include "navmc/run/innovation_whiteness.hpp"
 
 #include <Eigen/Core>
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,34 @@ namespace navmc {
 enum NeesBlock : int { kNeesPos = 0, kNeesVel, kNeesAtt, kNeesBa, kNeesBg, kNeesClk, kNeesBlocks };
 inline constexpr std::array<const char*, kNeesBlocks> kNeesBlockNames = {
     "position", "velocity", "attitude", "accel_bias", "gyro_bias", "clock"};
+
+/// Components of the navigation state in human units, stored (truth and estimate) for the
+/// showcase runs of a campaign (`[output] trajectory_runs`) to draw "estimated vs true" figures.
+/// Velocity is resolved in the local NED frame at the state's own position; attitude is Euler
+/// z-y-x of body w.r.t. that NED frame; biases are total biases in body axes.
+enum NavComponent : int {
+  kNavLat = 0, kNavLon, kNavHeight,   ///< geodetic latitude, longitude (deg), ellipsoidal height (m)
+  kNavVelN, kNavVelE, kNavVelD,       ///< v_eb_n (m/s)
+  kNavRoll, kNavPitch, kNavYaw,       ///< (deg); roll and yaw in (-180, 180]
+  kNavAccelBiasX, kNavAccelBiasY, kNavAccelBiasZ,  ///< b_a, body (m/s^2)
+  kNavGyroBiasX, kNavGyroBiasY, kNavGyroBiasZ,     ///< b_g, body (deg/h)
+  kNavClockBias, kNavClockDrift,      ///< c dt (m), c d(dt)/dt (m/s); NaN where the filter has no clock
+  kNavComponents
+};
+inline constexpr std::array<const char*, kNavComponents> kNavComponentNames = {
+    "latitude", "longitude", "height", "vel_north", "vel_east", "vel_down", "roll", "pitch", "yaw",
+    "accel_bias_x", "accel_bias_y", "accel_bias_z", "gyro_bias_x", "gyro_bias_y", "gyro_bias_z",
+    "clock_bias", "clock_drift"};
+inline constexpr std::array<const char*, kNavComponents> kNavComponentUnits = {
+    "deg", "deg", "m", "m/s", "m/s", "m/s", "deg", "deg", "deg", "m/s^2", "m/s^2", "m/s^2",
+    "deg/h", "deg/h", "deg/h", "m", "m/s"};
+using NavComponents = std::array<double, kNavComponents>;
+/// All components NaN (the default of the record fields: "not computed").
+inline constexpr NavComponents nan_nav_components() {
+  NavComponents c{};
+  for (double& x : c) x = std::numeric_limits<double>::quiet_NaN();
+  return c;
+}
 
 /// One normalised innovation (nu / sqrt(S)) of one satellite.
 struct SatelliteInnovation {
@@ -47,6 +77,9 @@ struct EpochRecord {
   /// Attitude error as roll/pitch/yaw of the estimate minus truth (deg), wrapped to (-180, 180].
   Eigen::Vector3d att_error_rpy_deg = Eigen::Vector3d::Zero();
   std::vector<SatelliteInnovation> innovations;  ///< every scalar processed at this epoch
+  /// Truth and filter estimate in human units (NavComponent order); NaN when not computed.
+  NavComponents truth_states = nan_nav_components();
+  NavComponents estimate_states = nan_nav_components();
 };
 
 enum class RunStatus { kOk, kDiverged, kFailed };
@@ -68,6 +101,9 @@ struct RunResult {
   int min_satellites = 0, max_satellites = 0;
   double mean_satellites = 0.0;
   double wall_time_s = 0.0;          ///< (s)
+  /// Innovation autocorrelation sums at lags 1..kWhitenessLags GPS epochs, per
+  /// filter::MeasurementKind (innovation_whiteness.hpp), over every GPS epoch of the run.
+  std::array<WhitenessSums, kWhitenessKinds> whiteness{};
 };
 
 }  // namespace navmc

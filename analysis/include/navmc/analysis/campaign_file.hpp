@@ -9,6 +9,8 @@
 /// HDF5 file, not a navmc campaign, unsupported format version, missing dataset or attribute,
 /// unknown cell name.
 
+#include "navmc/run/innovation_whiteness.hpp"
+
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -47,8 +49,12 @@ struct CellInfo {
   std::vector<std::string> outage_kind;
   std::vector<std::string> factors;   ///< varying factor keys
   std::vector<std::string> factor_values;  ///< their values as text, same order
-  std::optional<bool> matched_model;  ///< `matched_model` attribute, when the writer stored one
+  std::optional<bool> matched_model;  ///< `matched_model` attribute, when the writer stored one (1.1)
+  std::string matched_model_reason;   ///< `matched_model_reason` attribute ("" in 1.0 files)
+  double gps_rate_hz = 0.0;     ///< `eff_gps_rate_hz` (Hz), 0 if absent
   bool has_histories = false;   ///< per-run, per-epoch datasets present (store = "full")
+  bool has_gps_whiteness = false;  ///< run_whiteness_* datasets present (format >= 1.1)
+  int trajectory_runs = 0;      ///< rows of truth_states / estimate_states (0: none, e.g. 1.0 files)
   bool has_innovations = false;
   bool has_covariance = false;
 
@@ -130,6 +136,10 @@ class CampaignFile {
   CellStats stats(const CellInfo& cell) const;
   /// Histories of run `run` (one hyperslab per dataset). @throws AnalysisInputError
   RunHistory read_run(const CellInfo& cell, int run, const RunFields& fields) const;
+  /// GPS-epoch innovation whiteness sums (run_whiteness_*), summed over `runs`, per kind.
+  /// Read in blocks of runs (memory independent of R). @throws AnalysisInputError if absent
+  std::array<WhitenessSums, kWhitenessKinds> gps_whiteness(const CellInfo& cell,
+                                                          const std::vector<int>& runs) const;
 
  private:
   struct Impl;

@@ -88,8 +88,11 @@ struct CredibilitySummary {
 };
 
 struct WhitenessSummary {
-  std::string kind;  ///< "pseudorange" | "pseudorange_rate"
-  long long samples = 0, arcs = 0;
+  std::string kind;  ///< "pseudorange" | "pseudorange_rate" | "fix_component"
+  long long samples = 0, arcs = 0;  ///< arcs: 0 for the GPS-epoch test (pooled sums only)
+  /// Lag unit: record epochs (from the stored innovations) or GPS epochs (run_whiteness_*).
+  bool gps_epochs = false;
+  double lag_interval_s = 0.0;  ///< one lag in seconds (record interval or 1 / GPS rate)
   WhitenessResult result;
   double portmanteau_q = 0.0, portmanteau_critical = 0.0;  ///< K sum rho^2 vs chi2_L(1 - alpha)
   bool available = false;
@@ -141,7 +144,10 @@ struct CellAnalysis {
   double pooled_nis = 0.0;     ///< sum NIS / sum dof over all epochs and runs (reported only)
   long long pooled_nis_dof = 0;
   ChiSquareBand pooled_nis_band;
-  std::vector<WhitenessSummary> whiteness;
+  std::vector<WhitenessSummary> whiteness;      ///< lags in record epochs (stored innovations)
+  /// Lags in GPS epochs, from the per-run sums of the run engine (format >= 1.1): the hard test
+  /// when present, else `whiteness` is.
+  std::vector<WhitenessSummary> gps_whiteness;
   std::vector<StateConsistency> states;
   CredibilitySummary credibility;
   OutageSummary outage;
@@ -161,8 +167,9 @@ struct Failure {
 CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell,
                           const AnalysisOptions& options);
 
-/// Matched-model rule (used unless the cell carries a `matched_model` attribute or the options
-/// override it): r_scale = q_scale = 1, filter IMU grade = truth IMU grade, the truth IMU has no
+/// Matched-model verdict: the options' overrides, else the cell attribute `matched_model` (and
+/// its `matched_model_reason`) that the driver writes since format 1.1 (rule in
+/// montecarlo/matched_model.hpp), else, for 1.0 files, this fallback rule: r_scale = q_scale = 1, filter IMU grade = truth IMU grade, the truth IMU has no
 /// term the filter does not model (fixed bias, scale factor, misalignment, g-sensitivity,
 /// quantization), no correlated GPS errors (iono, tropo, satellite clock, multipath all off),
 /// initialisation from P0 (init = "truth"), and no jamming or random dropouts. The scenario is
@@ -174,7 +181,14 @@ bool is_matched_model(const CampaignFile& file, const CellInfo& cell, const Anal
 /// `alpha_per_test` is used for the verdicts already stored in `a` (analyze_cell's alpha).
 std::vector<Failure> hard_test_failures(const CellAnalysis& a);
 /// Number of hard tests a cell contributes (for the Bonferroni split across tests).
-int hard_test_count(int n_states, bool innovations);
+/// `whiteness`: the cell has a whiteness test (stored innovations or GPS-epoch sums).
+int hard_test_count(int n_states, bool whiteness);
+
+/// GPS-epoch whiteness of one measurement kind from pooled sums: rho(l) = (S_l / N_l) / mean z^2
+/// (WhitenessSums::rho), bound z_{1 - alpha/(2L)} / sqrt(N_l) (Bonferroni over the L lags),
+/// consistency-and-montecarlo.md section 1.5. `available` is false without pairs.
+WhitenessSummary gps_whiteness_summary(const WhitenessSums& sums, const std::string& kind,
+                                       double gps_interval_s, double alpha);
 
 /// Paired comparison of two cells that differ in exactly one factor.
 struct CellComparison {

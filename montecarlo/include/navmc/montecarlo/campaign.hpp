@@ -79,6 +79,12 @@ struct OutputOptions {
   std::optional<bool> full_covariance;  ///< `full_covariance`: store P per record (store = full)
   int compression_level = 1;            ///< `compression_level`: deflate 0 (off) .. 9
   bool innovations = true;              ///< `innovations`: store per-satellite innovations
+  /// `trajectory_runs`: store truth and estimate histories (`truth_states`, `estimate_states`)
+  /// of the first K runs of every cell, for "estimated vs true" figures; 0 disables.
+  int trajectory_runs = 1;
+
+  /// Message naming the `[output]` key that is out of range, if any.
+  std::optional<std::string> validate() const;
 };
 
 /// One cell: its factor levels and the scenario they produce.

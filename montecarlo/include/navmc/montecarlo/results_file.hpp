@@ -26,7 +26,7 @@ namespace navmc::mc {
 
 inline constexpr const char* kFormatName = "navmc-campaign";
 inline constexpr int kFormatMajor = 1;
-inline constexpr int kFormatMinor = 0;
+inline constexpr int kFormatMinor = 1;  ///< 1.1: showcase truth/estimate, GPS-epoch whiteness, matched_model
 inline constexpr std::size_t kReasonBytes = 128;  ///< fixed length of run_reason strings
 
 /// Who wrote the file this session (timing metadata, excluded from reproducibility checks).

@@ -1,0 +1,80 @@
+#include "navmc/montecarlo/matched_model.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace navmc::mc {
+namespace {
+
+// Equal up to rounding of the same derivation (the scenario's config went through the same
+// arithmetic, so only representation noise can differ).
+bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+
+bool same_bias(const filter::BiasProcess& a, const filter::BiasProcess& b) {
+  if (a.model != b.model) return false;
+  if (a.model == filter::BiasModel::kRandomWalk) return same(a.rw_psd, b.rw_psd);
+  return same(a.sigma, b.sigma) && same(a.tau, b.tau);
+}
+
+void unmodelled(const InertialSensorErrors& e, const char* what, std::vector<std::string>& why) {
+  if (!e.fixed_bias.isZero()) why.push_back(fmt::format("{} fixed bias", what));
+  if (!e.scale_factor.isZero() || !e.scale_factor_sigma.isZero())
+    why.push_back(fmt::format("{} scale factor", what));
+  if (!e.misalignment.isZero() || e.misalignment_sigma != 0.0)
+    why.push_back(fmt::format("{} misalignment", what));
+  if (e.quantization != 0.0) why.push_back(fmt::format("{} quantization", what));
+}
+
+}  // namespace
+
+MatchedModel matched_model(const Scenario& s) {
+  std::vector<std::string> why;
+  const filter::FilterConfig& f = s.filter;
+  // The `r_scale` factor scales both measurement variances alike: name it once.
+  if (f.pseudorange_variance_scale != 1.0) why.push_back(fmt::format("r_scale = {}", f.pseudorange_variance_scale));
+  if (f.pseudorange_rate_variance_scale != f.pseudorange_variance_scale && f.pseudorange_rate_variance_scale != 1.0)
+    why.push_back(fmt::format("pseudorange-rate variance scale = {}", f.pseudorange_rate_variance_scale));
+  if (f.process_noise_scale != 1.0) why.push_back(fmt::format("q_scale = {}", f.process_noise_scale));
+  if (!s.filter_imu_grade.empty() && s.filter_imu_grade != s.imu_grade)
+    why.push_back("filter IMU grade " + s.filter_imu_grade + " differs from truth " + s.imu_grade);
+  else {
+    const filter::FilterConfig d = derive_filter_config(s.imu, s.gnss, f);
+    if (!same(f.accel_vrw_psd, d.accel_vrw_psd) || !same(f.gyro_arw_psd, d.gyro_arw_psd))
+      why.push_back("filter IMU white-noise PSD differs from the truth's");
+    if (!same_bias(f.accel_bias, d.accel_bias) || !same_bias(f.gyro_bias, d.gyro_bias))
+      why.push_back("filter bias process differs from the truth's");
+    if (!same(f.initial_sigma.accel_bias, d.initial_sigma.accel_bias) ||
+        !same(f.initial_sigma.gyro_bias, d.initial_sigma.gyro_bias))
+      why.push_back("filter bias P0 differs from the truth's initial bias distribution");
+    if (s.coupling == Coupling::kTight && (!same(f.clock_sf, d.clock_sf) || !same(f.clock_sg, d.clock_sg)))
+      why.push_back("filter clock PSDs differ from the receiver oscillator's");
+  }
+  unmodelled(s.imu.accel, "accel", why);
+  unmodelled(s.imu.gyro, "gyro", why);
+  if (!s.imu.gyro_g_sensitivity.isZero() || s.imu.gyro_g_sensitivity_sigma != 0.0)
+    why.push_back("gyro g-sensitivity");
+  auto gm = [&](const GaussMarkovConfig& g, const char* what) {
+    if (g.enabled && g.sigma > 0.0) why.push_back(fmt::format("correlated GPS error ({}) treated as white", what));
+  };
+  gm(s.gnss.iono, "iono");
+  gm(s.gnss.tropo, "tropo");
+  gm(s.gnss.satellite, "sat_clock");
+  gm(s.gnss.multipath, "multipath");
+  if (s.init != InitMode::kTruthPlusP0) why.push_back("filter.init is not \"truth\" (initial error not drawn from P0)");
+  if (!s.gnss.jamming.profile.empty()) why.push_back("jamming");
+  MatchedModel m;
+  if (why.empty()) {
+    m.matched = true;
+    m.reason = "rule: variance scales 1, filter models = truth models (IMU noise, bias processes, "
+               "clock), no unmodelled IMU terms, no correlated GPS errors, init from P0, no jamming";
+    return m;
+  }
+  m.reason = "not matched: ";
+  for (std::size_t i = 0; i < why.size(); ++i) m.reason += (i ? "; " : "") + why[i];
+  return m;
+}
+
+}  // namespace navmc::mc
