@@ -18,10 +18,12 @@ Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi) {
   const double th2 = phi.squaredNorm();
   const double th = std::sqrt(th2);
   double A, B;  // sin(th)/th, (1 - cos(th))/th^2
-  // Below 1e-4 rad the series to th^4 is exact in double precision (next term ~ th^6/5040).
-  if (th < 1e-4) {
-    A = 1.0 - th2 / 6.0 + th2 * th2 / 120.0;
-    B = 0.5 - th2 / 24.0 + th2 * th2 / 720.0;
+  // Below 0.05 rad — every attitude increment of a 100 Hz IMU up to ~290 deg/s — the series to
+  // th^8 is exact in double precision (next terms th^10/11! and th^10/12! < 3e-21), and saves
+  // the sin/cos calls (~20 ns each) in every strapdown step.
+  if (th < 0.05) {
+    A = 1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0 * (1.0 - th2 / 72.0)));
+    B = 0.5 * (1.0 - th2 / 12.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0 * (1.0 - th2 / 90.0))));
   } else {
     A = std::sin(th) / th;
     B = (1.0 - std::cos(th)) / th2;

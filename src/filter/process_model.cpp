@@ -9,6 +9,8 @@
 
 #include "navmc/attitude/rotation.hpp"
 
+#include <stdexcept>
+
 namespace navmc::filter {
 
 using state::kAtt;
@@ -89,15 +91,64 @@ namespace {
 
 using M3 = Eigen::Matrix3d;
 
-// out (3 x N, row-major) += A (3x3) * B (3 consecutive rows of a row-major N-column matrix).
-// Plain loops over contiguous rows: the compiler vectorises the j loop.
-template <int N>
-inline void add_block_times_rows(double* __restrict out, const M3& A, const double* __restrict B) {
+// Padded row width of the working arrays: a multiple of 8 doubles, so that every row operation
+// below is a whole number of 512-bit (or 256-bit) vectors and needs no remainder loop.
+constexpr int kW = 24;   // >= 17 columns of P / X
+constexpr int kWt = 16;  // >= 9 columns of X^T
+
+// out (3 rows, stride S) += A (3x3) * in (3 consecutive rows, stride S). Rows are 64-byte
+// aligned Eigen maps of compile-time length S, so each row update is S/8 (AVX-512) packet FMAs;
+// GCC's own vectoriser interleaves the plain-loop form badly (measured 3x slower).
+template <int S>
+inline void add_block_times_rows(double* out, const M3& A, const double* in) {
+  using Row = Eigen::Map<Eigen::Matrix<double, 1, S>, Eigen::Aligned64>;
+  using ConstRow = Eigen::Map<const Eigen::Matrix<double, 1, S>, Eigen::Aligned64>;
+  const ConstRow r0(in), r1(in + S), r2(in + 2 * S);
   for (int i = 0; i < 3; ++i) {
-    const double a0 = A(i, 0), a1 = A(i, 1), a2 = A(i, 2);
-    double* __restrict o = out + i * N;
-    for (int j = 0; j < N; ++j) o[j] += a0 * B[j] + a1 * B[N + j] + a2 * B[2 * N + j];
+    Row o(out + i * S);
+    o += A(i, 0) * r0 + A(i, 1) * r1 + A(i, 2) * r2;
   }
+}
+
+// W = [omega x] for omega = (0, 0, w) (ECEF: the Earth turns about z) has two non-zeros, so
+// W X and X W are row / column swaps with a sign: no 3x3 product needed.
+inline M3 w_times(double w, const M3& X) {
+  M3 R;
+  R.row(0) = -w * X.row(1);
+  R.row(1) = w * X.row(0);
+  R.row(2).setZero();
+  return R;
+}
+inline M3 times_w(const M3& X, double w) {
+  M3 R;
+  R.col(0) = w * X.col(1);
+  R.col(1) = -w * X.col(0);
+  R.col(2).setZero();
+  return R;
+}
+
+// rows (3 x S) += Phi_nav,n * in over the 11 non-zero blocks of the navigation rows of Phi:
+// p row: pp pv pa pb; v row: vp vv va vb vg; a row: aa ag. `in` holds 15 rows (p v a b g).
+struct NavPhi {
+  M3 pp, pv, pa, pb, vp, vv, va, vb, vg, aa, ag;
+};
+
+template <int S>
+inline void nav_phi_times(double* out, const NavPhi& F, const double* in) {
+  constexpr int p = state::kPos, v = state::kVel, a = state::kAtt, b = state::kBa, g = state::kBg;
+  add_block_times_rows<S>(out, F.pp, in + p * S);
+  add_block_times_rows<S>(out, F.pv, in + v * S);
+  add_block_times_rows<S>(out, F.pa, in + a * S);
+  add_block_times_rows<S>(out, F.pb, in + b * S);
+  double* ov = out + 3 * S;
+  add_block_times_rows<S>(ov, F.vp, in + p * S);
+  add_block_times_rows<S>(ov, F.vv, in + v * S);
+  add_block_times_rows<S>(ov, F.va, in + a * S);
+  add_block_times_rows<S>(ov, F.vb, in + b * S);
+  add_block_times_rows<S>(ov, F.vg, in + g * S);
+  double* oa = out + 6 * S;
+  add_block_times_rows<S>(oa, F.aa, in + a * S);
+  add_block_times_rows<S>(oa, F.ag, in + g * S);
 }
 
 }  // namespace
@@ -117,155 +168,160 @@ inline void add_block_times_rows(double* __restrict out, const M3& A, const doub
 //      D_ag = -qg W C - 3 beta_g qg C, D_bb = 4 beta_a^2 qb I, D_gg = 4 beta_g^2 qg I,
 //      D_cc = [[2 sg, 0], [0, 0]].
 //   Q_d = Qc T + A T^2/2 + D T^3/6 (C C^T is kept: the mean attitude is not exactly orthogonal).
+//
+// Evaluation order (n = navigation rows 0..8, r = rest):
+//   1. Pw = P copied into rows of width kW (zero padding), so every row operation is whole vectors;
+//   2. X = [Phi_nn Phi_nr] P (9 x N) from the 11 non-zero 3x3 blocks;
+//   3. P'_nn = Phi_n X_n^T (symmetric, so equal to X_n Phi_n^T) from X^T, again 11 block rows;
+//   4. P'_nr = X_r Phi_rr^T, P'_rr = Phi_rr P_rr Phi_rr^T element-wise (Phi_rr is diagonal but
+//      for the 2x2 clock block); Q_d added from its closed-form blocks.
+// flatten: inline the ~40 small fixed-size Eigen products and the row kernels (GCC otherwise
+// leaves them as calls in a function this large; measured ~25 % of its time).
 template <int N>
-void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
-                                          const LinearizationPoint& lp, double T,
-                                          Eigen::Matrix<double, N, N>& P) {
+[[gnu::flatten]] void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
+                                           const LinearizationPoint& lp, double T,
+                                           Eigen::Matrix<double, N, N>& P) {
   static_assert(N == state::kNx || N == state::kNxInertial);
+  static_assert(N <= kW);
   constexpr bool kClock = (N == state::kNx);
   constexpr int p = kPos, v = kVel, a = kAtt, b = kBa, g = kBg;
+  constexpr int kNav = 9, kNavRest = 15;  // navigation rows; rows that Phi_nav touches
   const M3 I = M3::Identity();
-  const M3 W = skew(earth.omega_ie_e());
+  const Eigen::Vector3d omega_ie_e = earth.omega_ie_e();
+  if (omega_ie_e.x() != 0.0 || omega_ie_e.y() != 0.0) {
+    throw std::invalid_argument("propagate_covariance: the Earth rate must be along ECEF z");
+  }
+  const double w = omega_ie_e.z();
+  const M3 W = skew(omega_ie_e);
   const M3& G = lp.gravity_gradient;
   const M3 S = skew(lp.f_ib_e);
   const M3& C = lp.C_b_e;
   const double beta_a = cfg.accel_bias.beta(), beta_g = cfg.gyro_bias.beta();
   const double T2 = 0.5 * T * T;
+  const double T3 = T * T * T / 6.0;
 
   // Phi = I + F T + F^2 T^2 / 2, non-zero blocks of the navigation rows.
-  const M3 WW = W * W;
-  const M3 WC = W * C;
+  const M3 WW = w_times(w, W);
+  const M3 WC = w_times(w, C);
+  const M3 WS = w_times(w, S);
+  const M3 SW = times_w(S, w);
   const M3 SC = S * C;
-  const M3 Phi_pp = I + G * T2;
-  const M3 Phi_pv = I * T - W * (2.0 * T2);
-  const M3 Phi_pa = S * T2;
-  const M3 Phi_pb = -C * T2;
-  const M3 Phi_vp = G * T - (W * G) * (2.0 * T2);
-  const M3 Phi_vv = I - W * (2.0 * T) + (G + 4.0 * WW) * T2;
-  const M3 Phi_va = S * T - (2.0 * (W * S) + S * W) * T2;
-  const M3 Phi_vb = -C * T + (2.0 * WC + beta_a * C) * T2;
-  const M3 Phi_vg = SC * T2;
-  const M3 Phi_aa = I - W * T + WW * T2;
-  const M3 Phi_ag = C * T - (WC + beta_g * C) * T2;
+  NavPhi F;
+  F.pp = I + G * T2;
+  F.pv = I * T - W * (2.0 * T2);
+  F.pa = S * T2;
+  F.pb = -C * T2;
+  F.vp = G * T - w_times(w, G) * (2.0 * T2);
+  F.vv = I - W * (2.0 * T) + (G + 4.0 * WW) * T2;
+  F.va = S * T - (2.0 * WS + SW) * T2;
+  F.vb = -C * T + (2.0 * WC + beta_a * C) * T2;
+  F.vg = SC * T2;
+  F.aa = I - W * T + WW * T2;
+  F.ag = C * T - (WC + beta_g * C) * T2;
   const double phi_b = 1.0 - beta_a * T + beta_a * beta_a * T2;
   const double phi_g = 1.0 - beta_g * T + beta_g * beta_g * T2;
 
-  // X = [Phi_nn Phi_nr] P, 9 x N row-major, from the 11 non-zero 3x3 blocks; P is symmetric,
-  // so its column-major storage is also P row-major.
-  alignas(64) double X[9 * N] = {};
-  const double* Pr = P.data();
-  add_block_times_rows<N>(X, Phi_pp, Pr + p * N);
-  add_block_times_rows<N>(X, Phi_pv, Pr + v * N);
-  add_block_times_rows<N>(X, Phi_pa, Pr + a * N);
-  add_block_times_rows<N>(X, Phi_pb, Pr + b * N);
-  add_block_times_rows<N>(X + 3 * N, Phi_vp, Pr + p * N);
-  add_block_times_rows<N>(X + 3 * N, Phi_vv, Pr + v * N);
-  add_block_times_rows<N>(X + 3 * N, Phi_va, Pr + a * N);
-  add_block_times_rows<N>(X + 3 * N, Phi_vb, Pr + b * N);
-  add_block_times_rows<N>(X + 3 * N, Phi_vg, Pr + g * N);
-  add_block_times_rows<N>(X + 6 * N, Phi_aa, Pr + a * N);
-  add_block_times_rows<N>(X + 6 * N, Phi_ag, Pr + g * N);
-  const Eigen::Map<const Eigen::Matrix<double, 9, N, Eigen::RowMajor>> Xm(X);
+  // 1. P is symmetric: its column-major storage is also P row-major.
+  alignas(64) double Pw[N * kW];
+  for (int i = 0; i < N; ++i) {
+    const double* __restrict src = P.data() + i * N;
+    double* __restrict dst = Pw + i * kW;
+    for (int j = 0; j < N; ++j) dst[j] = src[j];
+    for (int j = N; j < kW; ++j) dst[j] = 0.0;
+  }
+
+  // 2.
+  alignas(64) double X[kNav * kW] = {};
+  nav_phi_times<kW>(X, F, Pw);
+
+  // 3. Xt = X(:, 0..14)^T, rows of width kWt.
+  alignas(64) double Xt[kNavRest * kWt] = {};
+  for (int i = 0; i < kNav; ++i) {
+    for (int k = 0; k < kNavRest; ++k) Xt[k * kWt + i] = X[i * kW + k];
+  }
+  alignas(64) double Y[kNav * kWt] = {};
+  nav_phi_times<kWt>(Y, F, Xt);
 
   // Process noise (Qc diagonal, isotropic per block).
   const double s = cfg.process_noise_scale;
   const double qv = s * cfg.accel_vrw_psd, qa = s * cfg.gyro_arw_psd;
   const double qb = s * cfg.accel_bias.driving_psd(), qg = s * cfg.gyro_bias.driving_psd();
-  const double T3 = T * T * T / 6.0;
   const M3 CCt = C * C.transpose();
 
-  // Rest-rest block first: it reads only the old P_rr, which nothing below reads.
-  {
-    const double qbb = qb * T - beta_a * qb * T * T + 4.0 * beta_a * beta_a * qb * T3;
-    const double qgg = qg * T - beta_g * qg * T * T + 4.0 * beta_g * beta_g * qg * T3;
-    P.template block<3, 3>(b, b) = phi_b * phi_b * P.template block<3, 3>(b, b) + qbb * I;
-    P.template block<3, 3>(g, g) = phi_g * phi_g * P.template block<3, 3>(g, g) + qgg * I;
-    const M3 Pbg = phi_b * phi_g * P.template block<3, 3>(b, g);
-    P.template block<3, 3>(b, g) = Pbg;
-    P.template block<3, 3>(g, b) = Pbg.transpose();
-    if constexpr (kClock) {
-      constexpr int c = state::kClkBias, d = state::kClkDrift;
-      const double sf = s * cfg.clock_sf, sg = s * cfg.clock_sg;
-      for (int r = b; r < c; ++r) {
-        const double phi = r < g ? phi_b : phi_g;
-        const double x0 = phi * (P(r, c) + T * P(r, d));
-        const double x1 = phi * P(r, d);
-        P(r, c) = P(c, r) = x0;
-        P(r, d) = P(d, r) = x1;
-      }
-      const double p00 = P(c, c), p01 = P(c, d), p11 = P(d, d);
-      const double q01 = p01 + T * p11;
-      P(c, c) = p00 + T * p01 + T * q01 + sf * T + 2.0 * sg * T3;
-      P(c, d) = P(d, c) = q01 + sg * T2;
-      P(d, d) = p11 + sg * T;
-    }
+  // Navigation-navigation block: symmetrised Y plus the upper blocks of Q_d, then mirrored.
+  Eigen::Matrix<double, kNav, kNav> Pnn;
+  for (int i = 0; i < kNav; ++i) {
+    for (int j = 0; j < kNav; ++j) Pnn(i, j) = 0.5 * (Y[i * kWt + j] + Y[j * kWt + i]);
   }
-
-  // Navigation-rest blocks: X_r Phi_rr^T (no process noise between them but Q_vb, Q_ag).
-  for (int i = 0; i < 9; ++i) {
-    for (int j = b; j < g; ++j) P(i, j) = phi_b * Xm(i, j);
-    for (int j = g; j < state::kBg + 3; ++j) P(i, j) = phi_g * Xm(i, j);
-    if constexpr (kClock) {
-      P(i, state::kClkBias) = Xm(i, state::kClkBias) + T * Xm(i, state::kClkDrift);
-      P(i, state::kClkDrift) = Xm(i, state::kClkDrift);
-    }
-  }
-  P.template block<3, 3>(v, b) +=
-      -qb * T2 * C + (2.0 * qb * WC + 3.0 * beta_a * qb * C) * T3;
-  P.template block<3, 3>(a, g) += qg * T2 * C - (qg * WC + 3.0 * beta_g * qg * C) * T3;
-  P.template block<3, 3>(p, b) += -qb * T3 * C;
-  P.template block<3, 3>(v, g) += (qg * T3) * SC;
-  for (int i = 0; i < 9; ++i) {
-    for (int j = b; j < N; ++j) P(j, i) = P(i, j);
-  }
-
-  // Navigation-navigation block: P'_nn = X_n Gn^T with Gn = Phi(0:9, 0:15); row i of P'_nn is
-  // sum_k X(i, k) Gn(:, k) over the columns of the column-major Gn.
-  Eigen::Matrix<double, 9, 15> Gn = Eigen::Matrix<double, 9, 15>::Zero();
-  Gn.template block<3, 3>(p, p) = Phi_pp;
-  Gn.template block<3, 3>(p, v) = Phi_pv;
-  Gn.template block<3, 3>(p, a) = Phi_pa;
-  Gn.template block<3, 3>(p, b) = Phi_pb;
-  Gn.template block<3, 3>(v, p) = Phi_vp;
-  Gn.template block<3, 3>(v, v) = Phi_vv;
-  Gn.template block<3, 3>(v, a) = Phi_va;
-  Gn.template block<3, 3>(v, b) = Phi_vb;
-  Gn.template block<3, 3>(v, g) = Phi_vg;
-  Gn.template block<3, 3>(a, a) = Phi_aa;
-  Gn.template block<3, 3>(a, g) = Phi_ag;
-  alignas(64) double Y[9 * 9];
-  {
-    const double* __restrict Gd = Gn.data();
-    for (int i = 0; i < 9; ++i) {
-      double row[9] = {};
-      const double* __restrict x = X + i * N;
-      for (int k = 0; k < 15; ++k) {
-        const double xk = x[k];
-        for (int j = 0; j < 9; ++j) row[j] += xk * Gd[k * 9 + j];
-      }
-      for (int j = 0; j < 9; ++j) Y[i * 9 + j] = row[j];
-    }
-  }
-  // Upper triangle of the symmetrised product, then Q_d (upper blocks), then mirror.
-  for (int i = 0; i < 9; ++i) {
-    P(i, i) = Y[i * 9 + i];
-    for (int j = i + 1; j < 9; ++j) P(i, j) = 0.5 * (Y[i * 9 + j] + Y[j * 9 + i]);
-  }
-  P.template block<3, 3>(p, p) += (2.0 * qv * T3) * I;
-  P.template block<3, 3>(p, v) += qv * T2 * I + (2.0 * qv * T3) * W;
-  P.template block<3, 3>(p, a) += (qa * T3) * S;
-  P.template block<3, 3>(v, v) +=
+  const M3 Qpv = qv * T2 * I + (2.0 * qv * T3) * W;
+  const M3 Qpa = (qa * T3) * S;
+  const M3 Qva = qa * T2 * S + (qa * SW - 2.0 * qa * WS) * T3;
+  Pnn.template block<3, 3>(p, p) += (2.0 * qv * T3) * I;
+  Pnn.template block<3, 3>(v, v) +=
       qv * T * I + (qv * (G + G.transpose()) + 2.0 * qa * S * S.transpose() + 2.0 * qb * CCt) * T3;
-  P.template block<3, 3>(v, a) += qa * T2 * S + (qa * (S * W) - 2.0 * qa * (W * S)) * T3;
-  P.template block<3, 3>(a, a) += qa * T * I + (2.0 * qg * T3) * CCt;
-  for (int i = 0; i < 9; ++i) {
-    for (int j = i + 1; j < 9; ++j) P(j, i) = P(i, j);
+  Pnn.template block<3, 3>(a, a) += qa * T * I + (2.0 * qg * T3) * CCt;
+  Pnn.template block<3, 3>(p, v) += Qpv;
+  Pnn.template block<3, 3>(v, p) += Qpv.transpose();
+  Pnn.template block<3, 3>(p, a) += Qpa;
+  Pnn.template block<3, 3>(a, p) += Qpa.transpose();
+  Pnn.template block<3, 3>(v, a) += Qva;
+  Pnn.template block<3, 3>(a, v) += Qva.transpose();
+  // The diagonal blocks gain only symmetric terms up to rounding in G + G^T, S S^T, C C^T:
+  // symmetrise them so that P stays exactly symmetric.
+  for (int i = 0; i < kNav; ++i) {
+    for (int j = i + 1; j < kNav; ++j) Pnn(j, i) = Pnn(i, j);
   }
-  // Bias diagonal blocks: phi^2 P + q I keeps an exactly symmetric P exactly symmetric; this
-  // guards against an input that is symmetric only to rounding.
-  const M3 Bbb = P.template block<3, 3>(b, b), Bgg = P.template block<3, 3>(g, g);
-  P.template block<3, 3>(b, b) = 0.5 * (Bbb + Bbb.transpose());
-  P.template block<3, 3>(g, g) = 0.5 * (Bgg + Bgg.transpose());
+  P.template topLeftCorner<kNav, kNav>() = Pnn;
+
+  // Navigation-rest blocks: X_r Phi_rr^T plus Q_vb, Q_ag, Q_pb, Q_vg.
+  Eigen::Matrix<double, kNav, N - kNav> Pnr;
+  for (int i = 0; i < kNav; ++i) {
+    const double* x = X + i * kW;
+    for (int j = b; j < g; ++j) Pnr(i, j - kNav) = phi_b * x[j];
+    for (int j = g; j < g + 3; ++j) Pnr(i, j - kNav) = phi_g * x[j];
+    if constexpr (kClock) {
+      Pnr(i, state::kClkBias - kNav) = x[state::kClkBias] + T * x[state::kClkDrift];
+      Pnr(i, state::kClkDrift - kNav) = x[state::kClkDrift];
+    }
+  }
+  Pnr.template block<3, 3>(v, 0) += -qb * T2 * C + (2.0 * qb * WC + 3.0 * beta_a * qb * C) * T3;
+  Pnr.template block<3, 3>(a, 3) += qg * T2 * C - (qg * WC + 3.0 * beta_g * qg * C) * T3;
+  Pnr.template block<3, 3>(p, 0) += -qb * T3 * C;
+  Pnr.template block<3, 3>(v, 3) += (qg * T3) * SC;
+  P.template topRightCorner<kNav, N - kNav>() = Pnr;
+  P.template bottomLeftCorner<N - kNav, kNav>() = Pnr.transpose();
+
+  // Rest-rest block from the old P_rr (in Pw).
+  const auto old = [&](int i, int j) { return Pw[i * kW + j]; };
+  const double qbb = qb * T - beta_a * qb * T * T + 4.0 * beta_a * beta_a * qb * T3;
+  const double qgg = qg * T - beta_g * qg * T * T + 4.0 * beta_g * beta_g * qg * T3;
+  for (int i = b; i < g + 3; ++i) {
+    const double phi_i = i < g ? phi_b : phi_g;
+    for (int j = i; j < g + 3; ++j) {
+      const double phi_j = j < g ? phi_b : phi_g;
+      // Upper triangle only, mirrored: an input symmetric only to rounding leaves exactly
+      // symmetric.
+      double x = phi_i * phi_j * old(i, j);
+      if (i == j) x += i < g ? qbb : qgg;
+      P(i, j) = P(j, i) = x;
+    }
+  }
+  if constexpr (kClock) {
+    constexpr int c = state::kClkBias, d = state::kClkDrift;
+    const double sf = s * cfg.clock_sf, sg = s * cfg.clock_sg;
+    for (int r = b; r < c; ++r) {
+      const double phi = r < g ? phi_b : phi_g;
+      const double x0 = phi * (old(r, c) + T * old(r, d));
+      const double x1 = phi * old(r, d);
+      P(r, c) = P(c, r) = x0;
+      P(r, d) = P(d, r) = x1;
+    }
+    const double p00 = old(c, c), p01 = old(c, d), p11 = old(d, d);
+    const double q01 = p01 + T * p11;
+    P(c, c) = p00 + T * p01 + T * q01 + sf * T + 2.0 * sg * T3;
+    P(c, d) = P(d, c) = q01 + sg * T2;
+    P(d, d) = p11 + sg * T;
+  }
 }
 
 template void propagate_covariance<state::kNx>(const FilterConfig&, const EarthModel&,

@@ -8,23 +8,6 @@
 
 namespace navmc::filter {
 
-namespace {
-
-// sin and cos of the Sagnac rotation angle (omega_ie * light time ~ 5e-6 rad): Taylor series to
-// x^7 / x^6 for |x| < 1e-3 (truncation < 1e-22 relative, i.e. below rounding), libm otherwise.
-void small_angle_sincos(double x, double& s, double& c) {
-  if (std::abs(x) < 1e-3) {
-    const double x2 = x * x;
-    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)));
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
-  } else {
-    s = std::sin(x);
-    c = std::cos(x);
-  }
-}
-
-}  // namespace
-
 SatellitePrediction predict_satellite(const SatelliteObservation& sat, const NavState& nav,
                                       const ClockState& clock) {
   const LineOfSight los = line_of_sight(sat.r_ej_e, sat.v_ej_e, nav.r_eb_e, nav.v_eb_e);
@@ -39,7 +22,7 @@ SatellitePrediction predict_satellite(const SatelliteObservation& sat, const Nav
   // Relative velocity w (geometry.hpp, Groves 8.44) for the line-of-sight rotation term.
   const double angle = kOmegaIeGps * los.range / units::kSpeedOfLight;
   double s, c;
-  small_angle_sincos(angle, s, c);
+  sin_cos(angle, s, c);  // Sagnac angle ~1e-6 rad: series branch
   Eigen::Matrix3d C_s;
   C_s << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
   const Eigen::Vector3d omega_ie_e(0.0, 0.0, kOmegaIeGps);

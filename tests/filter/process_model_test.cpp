@@ -99,6 +99,67 @@ TEST(ProcessModel, DiscretisationMatchesVanLoan) {
   }
 }
 
+// The block-structured propagate_covariance must equal the dense Phi P Phi^T + Q_d of
+// discretize() for both filter dimensions, every bias model and T from one to ten IMU steps.
+template <int N>
+double structured_vs_dense(const FilterConfig& cfg, double T, std::uint32_t seed) {
+  using Mat = Eigen::Matrix<double, N, N>;
+  const NavState nav = test::nominal_nav();
+  LinearizationPoint lp;
+  lp.r_eb_e = nav.r_eb_e;
+  lp.C_b_e = nav.C_b_e;
+  lp.f_ib_e = nav.C_b_e * Eigen::Vector3d(2.0, 1.0, -9.9);
+  lp.gravity_gradient = gravity_gradient(EarthModel::wgs84(), nav.r_eb_e);
+  // A full, well-conditioned SPD P with the filter's scales: D (I + 0.5 R R^T / N) D.
+  std::srand(seed);
+  Mat R = Mat::Random();
+  Mat P = (Mat::Identity() + 0.5 * R * R.transpose() / N);
+  const StateVec s = test::typical_sigma();
+  const Eigen::Matrix<double, N, 1> d = s.template head<N>();
+  P = d.asDiagonal() * P * d.asDiagonal();
+  const StateCov F = error_dynamics(cfg, EarthModel::wgs84(), lp);
+  const StateCov Qc = continuous_process_noise(cfg);
+  const Discretized<N> dd = discretize<N>(F.template topLeftCorner<N, N>(),
+                                         Qc.template topLeftCorner<N, N>(), T);
+  const Mat expected = dd.Phi * P * dd.Phi.transpose() + dd.Qd;
+  Mat got = P;
+  propagate_covariance<N>(cfg, EarthModel::wgs84(), lp, T, got);
+  EXPECT_EQ(got, got.transpose()) << "result must be exactly symmetric";
+  double worst = 0.0;
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) {
+      worst = std::max(worst, std::abs(got(i, j) - expected(i, j)) /
+                                  std::sqrt(expected(i, i) * expected(j, j)));
+    }
+  }
+  return worst;
+}
+
+TEST(ProcessModel, StructuredPropagationEqualsDenseForm) {
+  double worst = 0.0;
+  for (const BiasModel m : {BiasModel::kRandomWalk, BiasModel::kGaussMarkov}) {
+    FilterConfig cfg;
+    cfg.accel_bias.model = m;
+    cfg.gyro_bias.model = m;
+    cfg.accel_bias.tau = 300.0;  // strong decay: beta T terms well above rounding
+    cfg.gyro_bias.tau = 600.0;
+    cfg.accel_bias.sigma = 1e-3;
+    cfg.gyro_bias.sigma = 1e-5;
+    cfg.accel_bias.rw_psd = 1e-9;
+    cfg.gyro_bias.rw_psd = 1e-13;
+    cfg.accel_vrw_psd = 1e-4;  // inflated so that every Q_d block is far above rounding
+    cfg.gyro_arw_psd = 1e-8;
+    cfg.process_noise_scale = 1.7;
+    for (double T : {0.01, 0.1}) {
+      worst = std::max(worst, structured_vs_dense<state::kNx>(cfg, T, 7));
+      worst = std::max(worst, structured_vs_dense<state::kNxInertial>(cfg, T, 11));
+    }
+  }
+  std::printf("structured vs dense propagation: max |dP_ij| / sqrt(P_ii P_jj) %.3e\n", worst);
+  // Same algebra, different summation order: rounding only (17 terms of ~1e-16 each).
+  EXPECT_LT(worst, 1e-13);
+}
+
 TEST(ProcessModel, ClockBlockIsTheTwoStateModel) {
   const FilterConfig cfg;
   const StateCov F = representative_F(cfg);

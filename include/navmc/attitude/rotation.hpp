@@ -13,6 +13,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
+
 namespace navmc {
 
 /// Euler angles (rad), z-y-x sequence of body w.r.t. NED.
@@ -21,6 +23,20 @@ struct Euler {
   double pitch = 0.0;  ///< rotation about body y (rad), [-pi/2, pi/2]
   double yaw = 0.0;    ///< heading, rotation about NED down (rad), (-pi, pi]
 };
+
+/// sin(x) and cos(x) (x in rad). For |x| < 1e-3 — Earth rotation over one IMU step or one light
+/// time, ~1e-6 rad — the Taylor series to x^7 / x^6 (truncation < 1e-22 relative, i.e. below
+/// rounding) replaces the libm call, which costs ~20 ns; libm otherwise.
+inline void sin_cos(double x, double& s, double& c) {
+  if (x < 1e-3 && x > -1e-3) {
+    const double x2 = x * x;
+    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)));
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
+  } else {
+    s = std::sin(x);
+    c = std::cos(x);
+  }
+}
 
 /// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b.
 Eigen::Matrix3d skew(const Eigen::Vector3d& a);
