@@ -207,9 +207,12 @@ void BM_LcUpdate_Production(benchmark::State& state) {
 BENCHMARK(BM_LcUpdate_Production);
 
 // Filter alone over one simulated second: 100 IMU steps (mechanization + covariance propagation
-// every step) and 10 TC updates with 10 satellites (pseudorange + rate).
+// every step, /interval:1 — the issue-7 target configuration — or every 10th step, /interval:10,
+// i.e. at the GPS rate) and 10 TC updates with 10 satellites (pseudorange + rate).
 void BM_FilterPerSimSecond_Production(benchmark::State& state) {
-  TightlyCoupledEkf ekf = make_tc(bench_filter_config());
+  filter::FilterConfig cfg = bench_filter_config();
+  cfg.covariance_interval_steps = static_cast<int>(state.range(0));
+  TightlyCoupledEkf ekf = make_tc(cfg);
   NavState truth = nominal_nav();
   const GnssEpoch ep = make_epoch(truth, 10);
   double t = ekf.nav().t;
@@ -228,7 +231,11 @@ void BM_FilterPerSimSecond_Production(benchmark::State& state) {
       benchmark::Counter(1e-6 * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_FilterPerSimSecond_Production)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FilterPerSimSecond_Production)
+    ->ArgName("interval")
+    ->Arg(1)
+    ->Arg(10)
+    ->Unit(benchmark::kMicrosecond);
 
 #ifdef NAVMC_BENCH_HAVE_DENSE_REFERENCE
 using filter::reference::DenseReferenceTc;

@@ -12,13 +12,6 @@ double q_of_u(double u, double E) {
   return 0.5 * ((1.0 + 3.0 / (x * x)) * std::atan(x) - 3.0 / x);
 }
 
-// dq/du. Written out rather than via q' of H&M so the gradient below is a plain chain rule.
-double dq_du(double u, double E) {
-  const double E2 = E * E;
-  const double at = std::atan(E / u);
-  return 0.5 * (6.0 * u / E2 * at - (4.0 * E2 + 6.0 * u * u) / (E * (u * u + E2)));
-}
-
 }  // namespace
 
 EarthModel::EarthModel(const EllipsoidParams& p) : p_(p) {
@@ -45,21 +38,38 @@ Eigen::Vector3d EarthModel::geodetic_to_ecef(const Geodetic& g) const {
 }
 
 Geodetic EarthModel::ecef_to_geodetic(const Eigen::Vector3d& r) const {
-  const double p = std::hypot(r.x(), r.y());
+  // sqrt(x^2 + y^2) rather than std::hypot (slow in glibc): no overflow for any position below 1e150 m.
+  const double p = std::sqrt(r.x() * r.x() + r.y() * r.y());
+  const double z = r.z();
   Geodetic g;
   g.lon = (p > 0.0) ? std::atan2(r.y(), r.x()) : 0.0;
-  // Fixed point lat = atan2(z + e^2 N sin(lat), p). The map contracts by about e^2 per step, so
-  // eight steps from the (1 - e^2) start leave < 1e-15 rad.
-  double lat = std::atan2(r.z(), p * (1.0 - e2_));
-  for (int i = 0; i < 8; ++i) {
-    const double N = transverse_radius(lat);
-    lat = std::atan2(r.z() + e2_ * N * std::sin(lat), p);
+  if (p == 0.0 && z == 0.0) {  // the centre: lat = 0, h = -a, as the trigonometric form gives
+    g.h = -p_.a;
+    return g;
   }
-  const double s = std::sin(lat), c = std::cos(lat);
-  const double N = transverse_radius(lat);
-  g.lat = lat;
-  // Projection onto the normal; valid at the poles where p = 0 (no division by cos(lat)).
-  g.h = p * c + r.z() * s - N * (1.0 - e2_ * s * s);
+  // Fixed point lat = atan2(z + e^2 N(lat) sin(lat), p), carried without trigonometry as
+  // S = p tan(lat) (so (p, S) points along the normal): N sin(lat) = a S / sqrt(p^2 + (1 - e^2) S^2),
+  //   S <- z + e^2 a S / sqrt(p^2 + (1 - e^2) S^2),
+  // the same iterates as the atan2 form, but one sqrt and one division per step and no division
+  // by p (valid at the poles). Start S = z / (1 - e^2), exact on the ellipsoid. The map contracts
+  // by about e^2 = 0.0067 per step, so the start error (< 1e-3 rad up to 1e6 m height) is
+  // < 1e-15 rad after eight steps; stop earlier once a step changes S by < 1e-15 (p + |z|), which
+  // leaves a latitude error below e^2 times 1e-15 rad (typically after 2-4 steps).
+  const double one_m_e2 = 1.0 - e2_;
+  const double e2a = e2_ * p_.a;
+  const double tol = 1e-15 * (p + std::abs(z));
+  double S = z / one_m_e2;
+  for (int i = 0; i < 8; ++i) {
+    const double S_new = z + e2a * S / std::sqrt(p * p + one_m_e2 * S * S);
+    const bool done = std::abs(S_new - S) <= tol;
+    S = S_new;
+    if (done) break;
+  }
+  g.lat = std::atan2(S, p);
+  const double rho = std::sqrt(p * p + S * S);
+  const double s = S / rho, c = p / rho;
+  // Projection onto the normal; N (1 - e^2 s^2) = a sqrt(1 - e^2 s^2).
+  g.h = p * c + z * s - p_.a * std::sqrt(1.0 - e2_ * s * s);
   return g;
 }
 
@@ -92,28 +102,38 @@ Eigen::Vector3d EarthModel::gravity_ecef(const Eigen::Vector3d& r) const {
   // gravity = grad U = sum_i (dU/dq_i) / h_i^2 * dr/dq_i in orthogonal coordinates.
   const double E = E_, E2 = E_ * E_;
   const double w2 = p_.omega_ie * p_.omega_ie;
-  const double p = std::hypot(r.x(), r.y());
+  const double p = std::sqrt(r.x() * r.x() + r.y() * r.y());  // no overflow below 1e150 m
   const double r2 = r.squaredNorm();
   const double d = r2 - E2;
   const double u2 = 0.5 * (d + std::sqrt(d * d + 4.0 * E2 * r.z() * r.z()));
   const double u = std::sqrt(u2);
-  const double v = std::sqrt(u2 + E2);  // sqrt(u^2 + E^2)
-  const double beta = std::atan2(r.z() * v, u * p);
-  const double sb = std::sin(beta), cb = std::cos(beta);
+  const double v2 = u2 + E2;
+  const double v = std::sqrt(v2);  // sqrt(u^2 + E^2)
+  // beta = atan2(z v, u p): its sine and cosine directly, without the angle.
+  const double bz = r.z() * v, bp = u * p;
+  const double hb = std::sqrt(bz * bz + bp * bp);
+  const double sb = hb > 0.0 ? bz / hb : 0.0;
+  const double cb = hb > 0.0 ? bp / hb : 1.0;
   const double cos_lon = (p > 0.0) ? r.x() / p : 1.0;
   const double sin_lon = (p > 0.0) ? r.y() / p : 0.0;
 
+  // q(u) (as q_of_u()) and dq/du, sharing atan(E/u); dq/du is written out rather than via q' of
+  // H&M so the gradient below is a plain chain rule.
   const double a2 = p_.a * p_.a;
-  const double q = q_of_u(u, E);
-  const double dU_du = -p_.GM / (u2 + E2) + 0.5 * w2 * a2 * dq_du(u, E) / q0_ * (sb * sb - 1.0 / 3.0) +
-                       w2 * u * cb * cb;
-  const double dU_dbeta = (w2 * a2 * q / q0_ - w2 * (u2 + E2)) * sb * cb;
+  const double at = std::atan(E / u);
+  const double q = 0.5 * ((1.0 + 3.0 * u2 / E2) * at - 3.0 * u / E);
+  const double dq = 0.5 * (6.0 * u / E2 * at - (4.0 * E2 + 6.0 * u2) / (E * v2));
+  const double sb2 = sb * sb;
+  const double dU_du = -p_.GM / v2 + 0.5 * w2 * a2 * dq / q0_ * (sb2 - 1.0 / 3.0) + w2 * u * cb * cb;
+  const double dU_dbeta = (w2 * a2 * q / q0_ - w2 * v2) * sb * cb;
 
-  const Eigen::Vector3d dr_du(u / v * cb * cos_lon, u / v * cb * sin_lon, sb);
-  const Eigen::Vector3d dr_dbeta(-v * sb * cos_lon, -v * sb * sin_lon, u * cb);
-  const double h_u2 = (u2 + E2 * sb * sb) / (u2 + E2);
-  const double h_beta2 = u2 + E2 * sb * sb;
-  return dU_du / h_u2 * dr_du + dU_dbeta / h_beta2 * dr_dbeta;
+  // dU_du / h_u^2 dr/du + dU_dbeta / h_beta^2 dr/dbeta with h_beta^2 = u^2 + E^2 sin^2 beta and
+  // h_u^2 = h_beta^2 / v^2.
+  const double inv_hb2 = 1.0 / (u2 + E2 * sb2);
+  const double ku = dU_du * v2 * inv_hb2;   // dU_du / h_u^2
+  const double kb = dU_dbeta * inv_hb2;     // dU_dbeta / h_beta^2
+  const double horiz = ku * u / v * cb - kb * v * sb;
+  return Eigen::Vector3d(horiz * cos_lon, horiz * sin_lon, ku * sb + kb * u * cb);
 }
 
 double EarthModel::gravity_on_surface(double lat) const {

@@ -99,12 +99,13 @@ std::optional<double> block_nees(const Eigen::Ref<const Eigen::VectorXd>& e,
 
 FilterHealth assess_estimation_error(const Eigen::Ref<const Eigen::VectorXd>& e,
                                      const Eigen::Ref<const Eigen::MatrixXd>& P,
-                                     double max_position_error) {
+                                     double max_position_error,
+                                     bool check_positive_definite) {
   FilterHealth h;
   if (!e.allFinite() || !P.allFinite()) {
     h.status = FilterStatus::kNonFinite;
     h.reason = "non-finite estimation error or covariance";
-  } else if (!positive_definite(P)) {
+  } else if (check_positive_definite && !positive_definite(P)) {
     h.status = FilterStatus::kNotPositiveDefinite;
     h.reason = "P not positive definite (LLT failed)";
   } else if (e.segment<3>(state::kPos).norm() > max_position_error) {

@@ -121,14 +121,20 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
     if (H(j) != 0.0) nz[m++] = j;
   }
   ScalarInnovation out;
-  Vec PHt = Vec::Zero();
-  double Hdx = 0.0;
+  // Raw-pointer loops over whole columns: Eigen evaluates 17-long column blocks of a 17x17
+  // matrix with 2-wide packets here, these loops vectorise at full width.
+  alignas(64) double p[Nx] = {};
   for (int t = 0; t < m; ++t) {
-    PHt += P_.col(nz[t]) * H(nz[t]);
-    Hdx += H(nz[t]) * dx_(nz[t]);
+    const double* __restrict Pt = P_.data() + nz[t] * Nx;
+    const double ht = H(nz[t]);
+    for (int i = 0; i < Nx; ++i) p[i] += ht * Pt[i];
   }
+  double Hdx = 0.0;
   double HPHt = 0.0;
-  for (int t = 0; t < m; ++t) HPHt += H(nz[t]) * PHt(nz[t]);
+  for (int t = 0; t < m; ++t) {
+    Hdx += H(nz[t]) * dx_(nz[t]);
+    HPHt += H(nz[t]) * p[nz[t]];
+  }
   const double S = HPHt + R;
   const double nu = z - Hdx;
   out.innovation = nu;
@@ -144,20 +150,17 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
   out.accepted = (nu * nu <= gate_threshold_ * S);
   if (!out.accepted) return out;
 
-  const Vec K = PHt / S;
-  dx_ += K * nu;
+  const double inv_S = 1.0 / S;
+  alignas(64) double k[Nx];
+  for (int i = 0; i < Nx; ++i) k[i] = p[i] * inv_S;
+  for (int i = 0; i < Nx; ++i) dx_(i) += k[i] * nu;
   // Joseph form (I - K H) P (I - K H)^T + K R K^T expanded with p = P H^T, S = H p + R:
   //   = P - K p^T - p K^T + S K K^T = P + K (S K - p)^T - p K^T,
   // algebraically the Joseph form for any gain K (so insensitive to rounding in K to first
   // order), in one O(Nx^2) pass over P. Symmetrised in finish_update().
-  const Vec w = S * K - PHt;
-  // Plain loops on the raw columns: Eigen's evaluation of a 17-long column block ends up in
-  // 2-wide packets here; this form vectorises at full width with a one-element remainder.
-  const double* __restrict k = K.data();
-  const double* __restrict p = PHt.data();
   double* __restrict Pd = P_.data();
   for (int j = 0; j < Nx; ++j) {
-    const double wj = w(j), kj = K(j);
+    const double wj = S * k[j] - p[j], kj = k[j];
     double* __restrict c = Pd + j * Nx;
     for (int i = 0; i < Nx; ++i) c[i] += wj * k[i] - kj * p[i];
   }
@@ -218,7 +221,11 @@ void ErrorStateCore<Nx>::check_health(bool factorize) {
   if (!health_.ok()) return;
   // One vectorised sum instead of 289 element tests: any NaN or Inf in P makes it non-finite (a
   // sum of finite entries overflows only for entries near 1e306, far past any divergence bound).
-  if (!std::isfinite(P_.sum()) || !nav_.r_eb_e.allFinite() || !nav_.v_eb_e.allFinite() ||
+  // After every propagation step only the diagonal is summed (a non-finite entry reaches it
+  // within a few steps through Phi P Phi^T); the whole P after every update, where it is also
+  // factorised. The full sum at 100 Hz cost ~5 % of a whole trajectory.
+  const double p_sum = factorize ? P_.sum() : P_.diagonal().sum();
+  if (!std::isfinite(p_sum) || !nav_.r_eb_e.allFinite() || !nav_.v_eb_e.allFinite() ||
       !nav_.C_b_e.allFinite() || !biases_.b_a.allFinite() || !biases_.b_g.allFinite() ||
       !std::isfinite(clock_.bias) || !std::isfinite(clock_.drift)) {
     set_failure(FilterStatus::kNonFinite, "non-finite state or covariance");

@@ -16,30 +16,37 @@ Eigen::Vector3d earth_rate_cross(double w, const Eigen::Vector3d& r) {
   return Eigen::Vector3d(-w * r.y(), w * r.x(), 0.0);
 }
 
+// Below this angle the Taylor series of sin/cos used in sagnac_rotate() is exact to rounding:
+// the first omitted terms, angle^6/720 and angle^7/5040, are < 2e-21 and < 2e-25 * angle there
+// (GPS: w tau ~ 6e-6 rad).
+constexpr double kSmallAngle = 1e-3;  // rad
+
 // C_sagnac(tau) applied to r: rotates e(t_tx) coordinates into e(t_rx), Groves (8.36).
 Eigen::Vector3d sagnac_rotate(double angle, const Eigen::Vector3d& r) {
-  const double c = std::cos(angle);
-  const double s = std::sin(angle);
+  double c, s;
+  if (std::abs(angle) < kSmallAngle) {
+    const double a2 = angle * angle;
+    c = 1.0 - 0.5 * a2 * (1.0 - a2 / 12.0);
+    s = angle * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0));
+  } else {
+    c = std::cos(angle);
+    s = std::sin(angle);
+  }
   return Eigen::Vector3d(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
 }
 
 }  // namespace
 
-LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
-                          const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e,
-                          double omega_ie) {
+double sagnac_range(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& r_eb_e, double tau, double omega_ie) {
+  return (sagnac_rotate(omega_ie * tau, r_ej_e) - r_eb_e).norm();
+}
+
+LineOfSight line_of_sight_for_light_time(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
+                                         const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e,
+                                         double tau, double omega_ie) {
   LineOfSight los;
-  double tau = (r_ej_e - r_eb_e).norm() / units::kSpeedOfLight;
-  Eigen::Vector3d d = Eigen::Vector3d::Zero();
-  for (int it = 0; it < kMaxLightTimeIterations; ++it) {
-    d = sagnac_rotate(omega_ie * tau, r_ej_e) - r_eb_e;
-    const double tau_new = d.norm() / units::kSpeedOfLight;
-    const bool done = std::abs(tau_new - tau) < kLightTimeTolerance;
-    tau = tau_new;
-    if (done) break;
-  }
   const double angle = omega_ie * tau;
-  d = sagnac_rotate(angle, r_ej_e) - r_eb_e;
+  const Eigen::Vector3d d = sagnac_rotate(angle, r_ej_e) - r_eb_e;
   los.range = d.norm();
   los.u_bj_e = d / los.range;
   // Groves (8.44): inertial-frame relative velocity resolved in e(t_rx).
@@ -48,6 +55,25 @@ LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& 
   const Eigen::Vector3d v_rx = v_eb_e + earth_rate_cross(omega_ie, r_eb_e);
   los.range_rate = los.u_bj_e.dot(v_sat - v_rx);
   return los;
+}
+
+LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
+                          const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e,
+                          double omega_ie) {
+  // Start from the first-order Sagnac term (RTKLIB geodist()): the error left, ~ (w tau)^2 |r| / c,
+  // is ~ 1e-11 s for GPS. The map tau -> |C(w tau) r_ej_e - r_eb_e| / c contracts by
+  // q <= w |r_ej_e| / c (6.5e-6 for GPS), so after a step d the error is <= q d / (1 - q): stop
+  // when that is below the tolerance (one step for GPS, where the plain start needed two or three).
+  const double c = units::kSpeedOfLight;
+  double tau = ((r_ej_e - r_eb_e).norm() + omega_ie * (r_ej_e.x() * r_eb_e.y() - r_ej_e.y() * r_eb_e.x()) / c) / c;
+  const double q = std::abs(omega_ie) * r_ej_e.norm() / c;
+  for (int it = 0; it < kMaxLightTimeIterations; ++it) {
+    const double tau_new = sagnac_range(r_ej_e, r_eb_e, tau, omega_ie) / c;
+    const bool done = std::abs(tau_new - tau) * q <= kLightTimeTolerance * (1.0 - q);
+    tau = tau_new;
+    if (done) break;
+  }
+  return line_of_sight_for_light_time(r_ej_e, v_ej_e, r_eb_e, v_eb_e, tau, omega_ie);
 }
 
 }  // namespace navmc

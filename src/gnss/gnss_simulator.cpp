@@ -20,16 +20,23 @@ namespace {
 
 constexpr double kEpochTimeTolerance = 1e-6;       // s: truth.t must sit on the GPS epoch grid
 constexpr double kScheduleTolerance = 1e-9;        // s: outage/jamming edges vs epoch times
-// Light-time fixed point contracts by |rhodot|/c < 3e-6 per step, so a step below 1e-7 s leaves
-// an error below 3e-13 s (0.1 mm of range): stop there instead of iterating to 1e-12 s.
-constexpr double kLightTimeStep = 1e-7;  // s
+// Light-time error left by the iteration in simulate_epoch(): moves the satellite by < 1e-9 m.
+constexpr double kLightTimeError = 1e-13;  // s
+constexpr int kMaxLightTimeIterations = 8;
 constexpr double kApproxLightTime = 0.075;         // s, start of the light-time iteration
 constexpr double kVisibilityMargin = 1.0 * units::kDeg;  // pre-screen before the light-time loop
 constexpr double kMultipathMinElevation = 5.0 * units::kDeg;  // caps the 1/sin(el) growth
+const double kSinMultipathMinElevation = std::sin(kMultipathMinElevation);
 // Groves ch. 9 obliquity factors: (R_E / (R_E + h))^2 for h = 350 km (iono) and ~1.001 (tropo).
 constexpr double kIonoObliquity = 0.899;
 constexpr double kTropoObliquity = 0.998;
 constexpr double kNoJammer = -std::numeric_limits<double>::infinity();
+// Receiver envelope under which a satellite found below the pre-screen threshold may skip the
+// pre-screen for a while (simulate_epoch()). Outside it every satellite is screened every epoch.
+constexpr double kSkipMaxSpeed = 8000.0;       // m/s, |v_eb_e|
+constexpr double kSkipMaxHeight = 1.0e6;       // m, geodetic height
+constexpr double kSkipMinHeight = -1.0e5;      // m
+constexpr double kSkipElevationMargin = 1e-6;  // rad, covers rounding and the 1 us epoch-time slack
 
 double gm_drive(double phi) { return std::sqrt(std::max(0.0, 1.0 - phi * phi)); }
 
@@ -49,11 +56,26 @@ GnssSimulator::GnssSimulator(const GnssConfig& config, Constellation constellati
   dt_ = 1.0 / config_.rate_hz;
   const std::size_t n = constellation_.satellites.size();
   tk0_.resize(n);
+  orbits_.reserve(n);
+  elevation_rate_bound_.resize(n);
+  next_screen_.assign(n, 0);
+  sin_el_.reserve(n);
   state_.resize(n);
   streams_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const OrbitElements& el = constellation_.satellites[i];
     tk0_[i] = seconds_between(config_.start_time, el.t_ref) + config_.epoch_offset;
+    orbits_.emplace_back(el);
+    // Pre-screen elevation el = pi/2 - angle(up, u), u the unit line of sight, up the geodetic
+    // normal; |d el/dt| <= |du/dt| + |d up/dt| (triangle inequality on the sphere) with
+    //   |du/dt| <= (|v_ej_e| + |v_eb_e|) / range,  range >= A (1 - e) - (a + h_max),
+    //   |d up/dt| <= |v_eb_e| / (M + h),  M >= a (1 - e^2) (meridian radius at the equator),
+    // for any receiver inside the skip envelope (speed, height).
+    const double range_min = orbits_[i].min_radius() - (earth_->a() + kSkipMaxHeight);
+    const double radius_min = earth_->a() * (1.0 - earth_->e2()) + kSkipMinHeight;
+    elevation_rate_bound_[i] = range_min > 0.0
+                                   ? (orbits_[i].max_speed() + kSkipMaxSpeed) / range_min + kSkipMaxSpeed / radius_min
+                                   : std::numeric_limits<double>::infinity();
     const auto prn = static_cast<std::uint16_t>(el.prn);
     const PhiloxStream iono(seed_, run_, NoiseSource::kGnssIono, prn);
     const PhiloxStream tropo(seed_, run_, NoiseSource::kGnssTropo, prn);
@@ -70,12 +92,16 @@ GnssSimulator::GnssSimulator(const GnssConfig& config, Constellation constellati
                                   PhiloxStream(seed_, run_, NoiseSource::kGnssRate, prn),
                                   PhiloxStream(seed_, run_, NoiseSource::kGnssDropout, prn),
                                   NormalCursor(iono, 1), NormalCursor(tropo, 1), NormalCursor(sat, 1),
-                                  NormalCursor(mp, 1)});
+                                  NormalCursor(mp, 1), NormalChunk{}, NormalChunk{}});
   }
   phi_iono_ = std::exp(-dt_ / config_.iono.tau);
   phi_tropo_ = std::exp(-dt_ / config_.tropo.tau);
   phi_sat_ = std::exp(-dt_ / config_.satellite.tau);
   phi_mp_ = std::exp(-dt_ / config_.multipath.tau);
+  d_iono_ = config_.iono.sigma * gm_drive(phi_iono_);
+  d_tropo_ = config_.tropo.sigma * gm_drive(phi_tropo_);
+  d_sat_ = config_.satellite.sigma * gm_drive(phi_sat_);
+  d_mp_ = gm_drive(phi_mp_);
 
   const PhiloxStream init(seed_, run_, NoiseSource::kClock, 0);
   clock_ = Eigen::Vector2d(config_.clock.initial_bias + config_.clock.initial_bias_sigma * init.normal(0),
@@ -92,15 +118,20 @@ GnssSimulator::GnssSimulator(const GnssConfig& config, Constellation constellati
   partial_chosen_.assign(config_.outages.size(), false);
 }
 
+double GnssSimulator::NormalChunk::normal(const PhiloxStream& s, std::uint64_t k) {
+  const std::uint64_t c = k / kSize;
+  if (c != chunk) {
+    s.normal_blocks(c * (kSize / 2), z);
+    chunk = c;
+  }
+  return z[k % kSize];
+}
+
 SatelliteState GnssSimulator::satellite_state(std::size_t index, double t) const {
-  return evaluate_orbit(constellation_.satellites.at(index), tk0_.at(index) + t);
+  return orbits_.at(index).evaluate(tk0_.at(index) + t);
 }
 
 void GnssSimulator::propagate_to(std::int64_t k) {
-  const double d_iono = config_.iono.sigma * gm_drive(phi_iono_);
-  const double d_tropo = config_.tropo.sigma * gm_drive(phi_tropo_);
-  const double d_sat = config_.satellite.sigma * gm_drive(phi_sat_);
-  const double d_mp = gm_drive(phi_mp_);
   const Eigen::Matrix2d F = clock_transition(dt_);
   while (state_k_ < k) {
     const std::int64_t j = state_k_ + 1;
@@ -112,15 +143,21 @@ void GnssSimulator::propagate_to(std::int64_t k) {
       w = clock_chol_ * Eigen::Vector2d(z[0], z[1]);
     }
     clock_ = F * clock_ + w;
-    for (std::size_t i = 0; i < state_.size(); ++i) {
-      SatState& s = state_[i];
-      SatStreams& st = streams_[i];
-      if (config_.iono.enabled) s.iono = phi_iono_ * s.iono + d_iono * st.iono.next();
-      if (config_.tropo.enabled) s.tropo = phi_tropo_ * s.tropo + d_tropo * st.tropo.next();
-      if (config_.satellite.enabled) s.sat = phi_sat_ * s.sat + d_sat * st.sat.next();
-      if (config_.multipath.enabled) s.mp = phi_mp_ * s.mp + d_mp * st.mp.next();
-    }
     state_k_ = j;
+  }
+}
+
+void GnssSimulator::propagate_satellite(std::size_t i, std::int64_t k) {
+  // The same steps in the same order as an every-epoch update, so the states are bitwise equal;
+  // deferring them until the satellite is above the mask saves the draws of satellites that never
+  // rise again during the run.
+  SatState& s = state_[i];
+  SatStreams& st = streams_[i];
+  for (; s.k < k; ++s.k) {
+    if (config_.iono.enabled) s.iono = phi_iono_ * s.iono + d_iono_ * st.iono.next();
+    if (config_.tropo.enabled) s.tropo = phi_tropo_ * s.tropo + d_tropo_ * st.tropo.next();
+    if (config_.satellite.enabled) s.sat = phi_sat_ * s.sat + d_sat_ * st.sat.next();
+    if (config_.multipath.enabled) s.mp = phi_mp_ * s.mp + d_mp_ * st.mp.next();
   }
 }
 
@@ -181,6 +218,7 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
   tr.js_db = profile_js(t);
   tr.sats.clear();
   tr.sats.reserve(constellation_.satellites.size());
+  sin_el_.clear();  // parallel to tr.sats; capacity reserved in the constructor
 
   const Geodetic g = earth_->ecef_to_geodetic(truth.r_eb_e);
   const Eigen::Matrix3d C_n_e = EarthModel::C_n_e(g.lat, g.lon);
@@ -195,13 +233,31 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
   const Eigen::Vector3d up_e = -C_n_e.col(2);
   constexpr double kSinMargin = 1e-9;
 
+  // A satellite found below the pre-screen threshold by D (rad) cannot reach it within
+  // D / elevation_rate_bound_ seconds while the receiver stays inside the skip envelope, so its
+  // pre-screen is skipped until then (next_screen_): the same decisions, hence bitwise the same
+  // results, for a fraction of the orbit evaluations. The envelope is checked at every epoch on the
+  // truth, including the average speed since the previous epoch (a jump in the trajectory); outside
+  // it every satellite is screened again.
+  bool may_skip = truth.v_eb_e.squaredNorm() <= kSkipMaxSpeed * kSkipMaxSpeed && g.h <= kSkipMaxHeight &&
+                  g.h >= kSkipMinHeight;
+  if (have_previous_) {
+    may_skip = may_skip && (truth.r_eb_e - r_previous_).norm() <= kSkipMaxSpeed * (t - t_previous_);
+  }
+  have_previous_ = true;
+  r_previous_ = truth.r_eb_e;
+  t_previous_ = t;
+
   for (std::size_t i = 0; i < constellation_.satellites.size(); ++i) {
     const OrbitElements& el = constellation_.satellites[i];
     SatState& st = state_[i];
     if (!el.healthy) continue;
+    // Skipped: still below, and its lock state was cleared when it was last screened.
+    if (may_skip && k < next_screen_[i]) continue;
     // Pre-screen with an approximate light time; iterate only for candidates.
     double tau = kApproxLightTime;
-    SatelliteState sv = evaluate_orbit(el, tk0_[i] + t - tau);
+    const SatelliteJet jet = orbits_[i].jet(tk0_[i] + t - tau);
+    SatelliteState sv = jet.state;
     const Eigen::Vector3d u0 = (sv.r_ej_e - truth.r_eb_e).normalized();
     const double sin_el0 = up_e.dot(u0);
     const bool below = sin_el0 < sin_prescreen - kSinMargin ||
@@ -210,18 +266,33 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
     if (below) {
       st.locked = false;
       st.above_since = -1.0;
+      next_screen_[i] = k + 1;
+      const double rate = elevation_rate_bound_[i];
+      if (may_skip && std::isfinite(rate)) {
+        const double depth = prescreen - std::asin(std::clamp(sin_el0, -1.0, 1.0)) - kSkipElevationMargin;
+        // Safe for epochs k + j with j dt rate < depth.
+        const double epochs = std::min(depth / (rate * dt_), 1e9);
+        if (epochs > 1.0) next_screen_[i] = k + static_cast<std::int64_t>(std::ceil(epochs));
+      }
       continue;
     }
-    LineOfSight los;
-    for (int it = 0; it < 5; ++it) {
-      los = line_of_sight(sv.r_ej_e, sv.v_ej_e, truth.r_eb_e, truth.v_eb_e);
-      const double tau_new = los.range / units::kSpeedOfLight;
-      const bool done = std::abs(tau_new - tau) < kLightTimeStep;
+    // Light-time fixed point tau = |C_sagnac(tau) r_ej_e(t - tau) - r_eb_e(t)| / c, satellite motion
+    // and Sagnac rotation together (Groves 8.35-8.36). The orbit is evaluated once, at
+    // t - kApproxLightTime; the state at t - tau comes from its third-order Taylor series
+    // (SatelliteJet::at(), dt = kApproxLightTime - tau, |dt| < 0.03 s: truncation < 1e-15 m and
+    // < 1e-13 m/s, below the ~1e-7 m rounding of an orbit evaluation itself). The map contracts by
+    // q <= (|v_ej_e| + w |r_ej_e|) / c (2e-5 for GPS), so a step d leaves an error <= q d / (1 - q):
+    // three steps from the approximate start. The result depends on t and the truth only.
+    const double c = units::kSpeedOfLight;
+    const double q = (sv.v_ej_e.norm() + kOmegaIeGps * sv.r_ej_e.norm()) / c;
+    for (int it = 0; it < kMaxLightTimeIterations; ++it) {
+      const double tau_new = sagnac_range(jet.at(kApproxLightTime - tau).r_ej_e, truth.r_eb_e, tau) / c;
+      const bool done = std::abs(tau_new - tau) * q <= kLightTimeError * (1.0 - q);
       tau = tau_new;
-      sv = evaluate_orbit(el, tk0_[i] + t - tau);
       if (done) break;
     }
-    los = line_of_sight(sv.r_ej_e, sv.v_ej_e, truth.r_eb_e, truth.v_eb_e);
+    sv = jet.at(kApproxLightTime - tau);
+    const LineOfSight los = line_of_sight_for_light_time(sv.r_ej_e, sv.v_ej_e, truth.r_eb_e, truth.v_eb_e, tau);
     const ElevationAzimuth ea = elevation_azimuth(C_n_e, los.u_bj_e);
     if (ea.elevation < mask) {
       st.locked = false;
@@ -229,6 +300,11 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
       continue;
     }
 
+    propagate_satellite(i, k);
+    // sin(el) from the line of sight, as elevation_azimuth() forms el = asin(up . u): the
+    // elevation-dependent factors below need only sin(el) and cos^2(el) = 1 - sin^2(el).
+    const double sin_el = up_e.dot(los.u_bj_e);
+    const double cos2_el = 1.0 - sin_el * sin_el;
     SatelliteTruth s;
     s.prn = el.prn;
     s.elevation = ea.elevation;
@@ -269,12 +345,12 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
     }
     s.status = st.locked ? SatelliteStatus::kTracked : SatelliteStatus::kLossOfLock;
 
-    const double cos_el = std::cos(ea.elevation);
-    s.iono = st.iono / std::sqrt(1.0 - kIonoObliquity * cos_el * cos_el);
-    s.tropo = st.tropo / std::sqrt(1.0 - kTropoObliquity * cos_el * cos_el);
+    s.iono = st.iono / std::sqrt(1.0 - kIonoObliquity * cos2_el);
+    s.tropo = st.tropo / std::sqrt(1.0 - kTropoObliquity * cos2_el);
     s.sat_clock_residual = st.sat;
-    s.multipath = config_.multipath.sigma / std::sin(std::max(ea.elevation, kMultipathMinElevation)) * st.mp;
+    s.multipath = config_.multipath.sigma / std::max(sin_el, kSinMultipathMinElevation) * st.mp;
     tr.sats.push_back(s);
+    sin_el_.push_back(sin_el);
   }
 
   // Tracking-noise sigmas and draws are made only for satellites that deliver a measurement, but
@@ -341,10 +417,12 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
   out.sats.reserve(tr.sats.size());
   const double p_drop = config_.dropout_probability;
   std::size_t idx = 0;
-  for (SatelliteTruth& s : tr.sats) {
+  for (std::size_t j = 0; j < tr.sats.size(); ++j) {
+    SatelliteTruth& s = tr.sats[j];
+    const double sin_el = sin_el_[j];
     // Locate this PRN's streams (both lists are PRN-sorted, so a forward scan suffices).
     while (constellation_.satellites[idx].prn != s.prn) ++idx;
-    const SatStreams& st = streams_[idx];
+    SatStreams& st = streams_[idx];
     if (s.status == SatelliteStatus::kTracked && p_drop > 0.0 && st.dropout.uniform(uk) < p_drop) {
       s.status = SatelliteStatus::kRandomDropout;
       out.events |= kEventRandomDropout;
@@ -354,7 +432,7 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
     double sigma_rho = tc.code_sigma;
     double sigma_rate = tc.rate_sigma;
     if (tc.model == TrackingNoiseModel::kElevation) {
-      const double f = std::sqrt((1.0 + 1.0 / std::sin(s.elevation)) / 2.0);
+      const double f = std::sqrt((1.0 + 1.0 / sin_el) / 2.0);
       sigma_rho *= f;
       sigma_rate *= f;
     } else if (tc.model == TrackingNoiseModel::kCn0) {
@@ -362,8 +440,8 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
       sigma_rate = fll_sigma_mps(s.cn0_dbhz, tc.fll_bandwidth_hz, tc.fll_integration);
     }
     if (tc.noise_enabled) {
-      s.code_noise = sigma_rho * st.code.normal(uk);
-      s.rate_noise = sigma_rate * st.rate.normal(uk);
+      s.code_noise = sigma_rho * st.code_chunk.normal(st.code, uk);
+      s.rate_noise = sigma_rate * st.rate_chunk.normal(st.rate, uk);
     }
     SatelliteObservation obs;
     obs.prn = s.prn;
@@ -373,15 +451,15 @@ void GnssSimulator::simulate_epoch(const NavState& truth, GnssEpoch& out, GnssEp
                       s.code_noise;
     obs.pseudorange_rate = s.range_rate + tr.clock_drift + s.rate_noise;
     if (config_.reported_sigma == ReportedSigma::kUere) {
-      const double cos_el = std::cos(s.elevation);
+      const double cos2_el = 1.0 - sin_el * sin_el;
       double var = sigma_rho * sigma_rho;
       if (config_.satellite.enabled) var += config_.satellite.sigma * config_.satellite.sigma;
       if (config_.iono.enabled)
-        var += config_.iono.sigma * config_.iono.sigma / (1.0 - kIonoObliquity * cos_el * cos_el);
+        var += config_.iono.sigma * config_.iono.sigma / (1.0 - kIonoObliquity * cos2_el);
       if (config_.tropo.enabled)
-        var += config_.tropo.sigma * config_.tropo.sigma / (1.0 - kTropoObliquity * cos_el * cos_el);
+        var += config_.tropo.sigma * config_.tropo.sigma / (1.0 - kTropoObliquity * cos2_el);
       if (config_.multipath.enabled) {
-        const double m = config_.multipath.sigma / std::sin(std::max(s.elevation, kMultipathMinElevation));
+        const double m = config_.multipath.sigma / std::max(sin_el, kSinMultipathMinElevation);
         var += m * m;
       }
       sigma_rho = std::sqrt(var);

@@ -156,7 +156,9 @@ void quantize(Eigen::Vector3d& x, Eigen::Vector3d& residual, double lsb) {
 
 ImuIncrement ImuSimulator::measure(const ImuIncrement& truth) {
   if (!(truth.dt > 0.0)) throw std::invalid_argument("ImuSimulator::measure: dt must be > 0 (s)");
-  if (truth.dt != cached_dt_) update_dt_constants(truth.dt);
+  // Truth intervals are differences of sample times and jitter in the last bits; refreshing the
+  // exp/sqrt constants only on a real rate change (relative 1e-12) keeps them exact to rounding.
+  if (!(std::abs(truth.dt - cached_dt_) <= 1e-12 * cached_dt_)) update_dt_constants(truth.dt);
   if (k_ < block_start_ || k_ - block_start_ >= kBlock) refill(k_);
 
   // Bias over this interval (fixed + turn-on + GM + random walk), held constant within it.

@@ -297,14 +297,18 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
         StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
         const StateCov P = nav.P();
         if (n == 15) e.tail<2>().setConstant(nan);
+        // The filters factorise P after every update themselves; the full positive-definiteness
+        // test here matters for INS-only (no updates) and runs at the record epochs only, where
+        // NEES factorises P anyway (at every GPS epoch it cost ~5 % of a run).
+        const bool record_now = gps_k % sc.record.every_n_gps_epochs == 0 || k == n_imu;
         const filter::FilterHealth h = filter::assess_estimation_error(
-            e.head(n), P.topLeftCorner(n, n), sc.record.divergence_position_error);
+            e.head(n), P.topLeftCorner(n, n), sc.record.divergence_position_error, record_now);
         if (!h.ok()) {
           res.status = RunStatus::kDiverged;
           res.reason = h.reason;
           break;
         }
-        if (gps_k % sc.record.every_n_gps_epochs == 0 || k == n_imu) {
+        if (record_now) {
           EpochRecord r;
           r.t = x.t;
           r.error = e;

@@ -67,6 +67,32 @@ TEST(EarthModel, InverseMatchesGeographicLibAndRoundTrips) {
   EXPECT_LT(worst_lat, 1e-6);
 }
 
+// The trig-free iteration over the documented range (-1e4 m ... 1e6 m) and next to the poles,
+// where p = sqrt(x^2 + y^2) is tiny (it never divides by p).
+TEST(EarthModel, InverseHighAltitudeAndNearPole) {
+  const auto& earth = EarthModel::wgs84();
+  const GeographicLib::Geocentric& ref = GeographicLib::Geocentric::WGS84();
+  double worst_rt = 0.0, worst_h = 0.0, worst_lat = 0.0;
+  for (double lat : {-89.9999999, -70.0, -0.3, 33.0, 64.0, 89.99999999}) {
+    for (double h : {-1e4, 1e5, 4e5, 1e6}) {
+      const Eigen::Vector3d r = earth.geodetic_to_ecef({lat * kDeg, 0.7, h});
+      const Geodetic g = earth.ecef_to_geodetic(r);
+      worst_rt = std::max(worst_rt, (earth.geodetic_to_ecef(g) - r).norm());
+      double la, lo, hh;
+      ref.Reverse(r.x(), r.y(), r.z(), la, lo, hh);
+      worst_h = std::max(worst_h, std::abs(g.h - hh));
+      worst_lat = std::max(worst_lat, std::abs(g.lat - la * kDeg) * 6.4e6);
+    }
+  }
+  EXPECT_LT(worst_rt, 1e-8);
+  EXPECT_LT(worst_h, 1e-6);
+  EXPECT_LT(worst_lat, 1e-6);
+  // 1 micrometre off the axis.
+  const Geodetic g = earth.ecef_to_geodetic({1e-6, 0.0, earth.b() + 50.0});
+  EXPECT_NEAR(g.lat, 90.0 * kDeg, 1e-12);
+  EXPECT_NEAR(g.h, 50.0, 1e-9);
+}
+
 TEST(EarthModel, PolesHaveZeroLongitudeAndExactHeight) {
   const auto& earth = EarthModel::wgs84();
   const Geodetic g = earth.ecef_to_geodetic({0.0, 0.0, earth.b() + 123.0});

@@ -1,6 +1,7 @@
 add_navmc_test(NAME gnss_constellation_test SOURCES constellation_test.cpp)
 add_navmc_test(NAME gnss_almanac_test SOURCES almanac_test.cpp)
 add_navmc_test(NAME gnss_geometry_test SOURCES geometry_test.cpp)
+add_navmc_test(NAME gnss_orbit_test SOURCES orbit_test.cpp)
 add_navmc_test(NAME gnss_receiver_clock_test SOURCES receiver_clock_test.cpp)
 add_navmc_test(NAME gnss_lsq_solution_test SOURCES lsq_solution_test.cpp)
 add_navmc_test(NAME gnss_simulator_test SOURCES gnss_simulator_test.cpp)

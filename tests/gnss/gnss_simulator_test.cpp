@@ -194,6 +194,70 @@ GnssConfig busy_config() {
   return cfg;
 }
 
+// A receiver on a circle of radius a + h in a plane inclined by `incl`, speed v (ECEF; a path, not
+// an orbit: only the geometry matters here).
+NavState circling_receiver(double h, double v, double incl, double t) {
+  const double R = 6378137.0 + h, a = v / R * t;
+  NavState s;
+  s.t = t;
+  const Eigen::Vector3d p(std::cos(a), std::sin(a) * std::cos(incl), std::sin(a) * std::sin(incl));
+  const Eigen::Vector3d d(-std::sin(a), std::cos(a) * std::cos(incl), std::cos(a) * std::sin(incl));
+  s.r_eb_e = R * p;
+  s.v_eb_e = v * d;
+  return s;
+}
+
+// The visibility pre-screen of a satellite found well below the mask is skipped for as long as a
+// proven elevation-rate bound allows. A simulator that jumps straight to epoch k screens every
+// satellite, so comparing it with the sequential run at many epochs checks that no satellite was
+// ever skipped while above the pre-screen threshold: the sets above the mask and every term must
+// be bitwise equal (lock status is not compared: the jumping simulator warm-starts). The fast,
+// high receiver (7.6 km/s at 500 km, inside the skip envelope of 8 km/s, 1000 km) makes elevations
+// change quickly and satellites rise and set often; at 10 km/s (outside) skipping is off.
+void expect_skipping_invisible(double h, double v, double duration, int stride, int min_rises) {
+  GnssConfig cfg;  // every error on
+  const Constellation c = make_gps24(cfg.start_time);
+  GnssSimulator seq(cfg, c, 99, 4);
+  const auto n = static_cast<int>(std::lround(duration * cfg.rate_hz));
+  int compared = 0, rises = 0;
+  std::set<int> previous;
+  for (int k = 0; k <= n; ++k) {
+    const NavState rx = circling_receiver(h, v, 1.1, k / cfg.rate_hz);
+    GnssEpochTruth ts;
+    seq.simulate_epoch(rx, &ts);
+    std::set<int> now;
+    for (const SatelliteTruth& s : ts.sats) now.insert(s.prn);
+    for (int prn : now) rises += previous.count(prn) == 0 && k > 0;
+    previous = now;
+    if (k % stride != 0) continue;
+    GnssSimulator jump(cfg, c, 99, 4);
+    GnssEpochTruth tj;
+    jump.simulate_epoch(rx, &tj);
+    ASSERT_EQ(tj.sats.size(), ts.sats.size()) << "epoch " << k;
+    for (std::size_t i = 0; i < tj.sats.size(); ++i) {
+      const SatelliteTruth &a = ts.sats[i], &b = tj.sats[i];
+      ASSERT_EQ(a.prn, b.prn) << "epoch " << k;
+      EXPECT_EQ(a.range, b.range);
+      EXPECT_EQ(a.range_rate, b.range_rate);
+      EXPECT_EQ(a.elevation, b.elevation);
+      EXPECT_EQ(a.iono, b.iono);
+      EXPECT_EQ(a.multipath, b.multipath);
+      EXPECT_EQ(a.sat_clock_residual, b.sat_clock_residual);
+    }
+    ++compared;
+  }
+  std::printf("h %.0f km, v %.0f m/s: %d epochs compared, %d rises\n", h / 1e3, v, compared, rises);
+  EXPECT_GE(rises, min_rises);  // the run does exercise satellites coming into view
+}
+
+TEST(GnssSimulator, PrescreenSkippingChangesNothingForFastReceiver) {
+  expect_skipping_invisible(500e3, 7600.0, 1500.0, 25, 4);
+}
+
+TEST(GnssSimulator, PrescreenSkippingOffOutsideEnvelope) {
+  expect_skipping_invisible(2000e3, 10000.0, 600.0, 25, 1);
+}
+
 TEST(GnssSimulator, DeterministicForSeedAndRun) {
   const GnssConfig cfg = busy_config();
   const Constellation c = make_gps24(cfg.start_time);

@@ -33,9 +33,11 @@ std::optional<double> block_nees(const Eigen::Ref<const Eigen::VectorXd>& e,
                                  const Eigen::Ref<const Eigen::MatrixXd>& P, int offset, int size);
 
 /// Truth-based divergence check for the Monte Carlo engine: non-finite e or P, P not positive
-/// definite, or |e_r| above max_position_error (m) -> status with reason.
+/// definite (only if check_positive_definite), or |e_r| above max_position_error (m) -> status
+/// with reason.
 FilterHealth assess_estimation_error(const Eigen::Ref<const Eigen::VectorXd>& e,
                                      const Eigen::Ref<const Eigen::MatrixXd>& P,
-                                     double max_position_error);
+                                     double max_position_error,
+                                     bool check_positive_definite = true);
 
 }  // namespace navmc::filter

@@ -23,10 +23,23 @@ struct LineOfSight {
 
 /// Geometric range and range rate from the receiver at (r_eb_e, v_eb_e) at reception time to a
 /// satellite whose position/velocity (r_ej_e, v_ej_e) are given at transmission time in ECEF at
-/// transmission time. The light time is iterated to 1e-12 s (two or three iterations).
+/// transmission time. The light time is iterated to 1e-12 s (one iteration from the first-order
+/// Sagnac start for GPS geometry).
 /// range_rate = u . (C_s (v_ej_e + Omega_ie r_ej_e) - (v_eb_e + Omega_ie r_eb_e)), Groves (8.44).
 LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
                           const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e,
                           double omega_ie = kOmegaIeGps);
+
+/// Range |C_sagnac(tau) r_ej_e - r_eb_e| (m) for a given light time tau (s): one step of the
+/// light-time fixed point tau = range / c.
+double sagnac_range(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& r_eb_e, double tau,
+                    double omega_ie = kOmegaIeGps);
+
+/// line_of_sight() for a light time tau (s) that is already known, e.g. from a light-time
+/// iteration that also moved the satellite (no iteration here): range = |C_sagnac(tau) r_ej_e -
+/// r_eb_e|, which equals c tau when tau is converged.
+LineOfSight line_of_sight_for_light_time(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
+                                         const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e,
+                                         double tau, double omega_ie = kOmegaIeGps);
 
 }  // namespace navmc

@@ -22,8 +22,9 @@
 ///
 /// Processing order per epoch: elevation mask -> tracking (C/N0 with jamming, loss of lock and
 /// reacquisition) -> scheduled full/partial outages -> random dropouts. Outages and dropouts only
-/// hide measurements; they do not affect lock state. All Gauss-Markov states and the clock are
-/// propagated every epoch for every satellite, so every draw is a function of
+/// hide measurements; they do not affect lock state. The clock and every satellite's Gauss-Markov
+/// states take one step per epoch (a satellite's steps are deferred until it is next above the
+/// mask, then taken in order: the same values), so every draw is a function of
 /// (seed, run, source, PRN, epoch index) only.
 ///
 /// Random streams: kClock (substream 0: initial state; 1: driving noise), kGnssCode/Rate/Iono/
@@ -34,6 +35,7 @@
 #include "navmc/gnss/constellation.hpp"
 #include "navmc/gnss/gnss_config.hpp"
 #include "navmc/gnss/observation.hpp"
+#include "navmc/gnss/orbit.hpp"
 #include "navmc/ins/nav_state.hpp"
 #include "navmc/random/philox_stream.hpp"
 
@@ -115,15 +117,27 @@ class GnssSimulator {
  private:
   struct SatState {
     double iono = 0.0, tropo = 0.0, sat = 0.0, mp = 0.0;  // Gauss-Markov states
+    std::int64_t k = 0;  // epoch the Gauss-Markov states refer to (propagate_satellite())
     bool locked = false;
     double above_since = -1.0;  // time C/N0 rose above the reacquisition level (s), <0 if not
+  };
+  // Random access to normal(k) of one stream with one kernel call per chunk of
+  // 2 PhiloxStream::kBlocksPerKernel samples: a satellite tracked over consecutive epochs reads
+  // consecutive samples. normal_blocks() values equal normal()'s bitwise.
+  struct NormalChunk {
+    static constexpr std::uint64_t kSize = 2 * PhiloxStream::kBlocksPerKernel;
+    std::uint64_t chunk = ~std::uint64_t{0};
+    double z[kSize] = {};
+    double normal(const PhiloxStream& s, std::uint64_t k);
   };
   struct SatStreams {
     PhiloxStream code, rate, dropout;
     NormalCursor iono, tropo, sat, mp;  // Gauss-Markov driving noise, sample = epoch index
+    NormalChunk code_chunk, rate_chunk;  // code/rate white noise, sample = epoch index
   };
 
-  void propagate_to(std::int64_t k);
+  void propagate_to(std::int64_t k);  // receiver clock
+  void propagate_satellite(std::size_t i, std::int64_t k);  // Gauss-Markov states of satellite i
   double profile_js(double t) const;
 
   GnssConfig config_;
@@ -133,18 +147,28 @@ class GnssSimulator {
   std::uint32_t run_;
   double dt_;
   std::vector<double> tk0_;  // (GPS time at t = 0 + epoch offset) - t_ref per satellite (s)
+  std::vector<OrbitModel> orbits_;  // per satellite, from constellation_.satellites
+  // Visibility pre-screen skipping (simulate_epoch()): per satellite a proven bound on the rate of
+  // its pre-screen elevation (rad/s, +inf: never skip) and the first epoch it must be screened at.
+  std::vector<double> elevation_rate_bound_;
+  std::vector<std::int64_t> next_screen_;
+  bool have_previous_ = false;  // r_previous_, t_previous_ hold the last epoch's receiver
+  Eigen::Vector3d r_previous_ = Eigen::Vector3d::Zero();
+  double t_previous_ = 0.0;
   std::vector<SatState> state_;
   std::vector<SatStreams> streams_;
   PhiloxStream clock_stream_;
   Eigen::Vector2d clock_ = Eigen::Vector2d::Zero();  // [c dt_rx (m), c ddt_rx (m/s)]
   Eigen::Matrix2d clock_chol_ = Eigen::Matrix2d::Zero();
   double phi_iono_ = 0.0, phi_tropo_ = 0.0, phi_sat_ = 0.0, phi_mp_ = 0.0;
+  double d_iono_ = 0.0, d_tropo_ = 0.0, d_sat_ = 0.0, d_mp_ = 0.0;  // driving-noise gains
   std::int64_t next_k_ = 0;     // next epoch to be produced
-  std::int64_t state_k_ = 0;    // epoch the GM/clock states refer to
+  std::int64_t state_k_ = 0;    // epoch the clock state refers to
   bool started_ = false;        // false until the first epoch (warm start: visible sats locked)
   std::vector<std::vector<int>> partial_keep_;  // per outage: chosen PRNs (empty until chosen)
   std::vector<bool> partial_chosen_;
   GnssEpochTruth scratch_truth_;
+  std::vector<double> sin_el_;  // per epoch, sin(elevation) of each entry of the truth's sats
 };
 
 }  // namespace navmc
