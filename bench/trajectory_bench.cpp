@@ -13,18 +13,23 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <utility>
 
 namespace navmc::bench {
 namespace {
 
-// Prepared scenarios are cached per duration: building a 1 h truth takes a while and is not
-// part of the per-run cost.
-const PreparedScenario& prepared(double duration) {
+// Prepared scenarios are cached per (duration, covariance interval): building a 1 h truth takes a
+// while and is not part of the per-run cost.
+const PreparedScenario& prepared(double duration, int covariance_interval_steps = 1) {
   static std::mutex m;
-  static std::map<double, std::unique_ptr<PreparedScenario>> cache;
+  static std::map<std::pair<double, int>, std::unique_ptr<PreparedScenario>> cache;
   const std::lock_guard<std::mutex> lock(m);
-  auto& p = cache[duration];
-  if (!p) p = std::make_unique<PreparedScenario>(prepare_scenario(trajectory_scenario(duration)));
+  auto& p = cache[{duration, covariance_interval_steps}];
+  if (!p) {
+    Scenario s = trajectory_scenario(duration);
+    s.filter.covariance_interval_steps = covariance_interval_steps;
+    p = std::make_unique<PreparedScenario>(prepare_scenario(s));
+  }
   return *p;
 }
 
@@ -34,10 +39,11 @@ void set_per_sim_second(benchmark::State& state, double duration) {
                          benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-// range(0): simulated duration (s).
+// range(0): simulated duration (s); range(1): covariance propagated every range(1) IMU steps
+// (1: at 100 Hz, the issue-7 target configuration; 10: at the 10 Hz GPS rate).
 void BM_WholeTrajectory(benchmark::State& state) {
   const double duration = static_cast<double>(state.range(0));
-  const PreparedScenario& prep = prepared(duration);
+  const PreparedScenario& prep = prepared(duration, static_cast<int>(state.range(1)));
   std::uint32_t run = 0;
   double sats = 0.0;
   for (auto _ : state) {
@@ -52,7 +58,13 @@ void BM_WholeTrajectory(benchmark::State& state) {
   set_per_sim_second(state, duration);
   state.counters["sats"] = sats / static_cast<double>(std::max<benchmark::IterationCount>(1, state.iterations()));
 }
-BENCHMARK(BM_WholeTrajectory)->Arg(600)->Arg(3600)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_WholeTrajectory)
+    ->ArgNames({"sim_s", "interval"})
+    ->Args({600, 1})
+    ->Args({3600, 1})
+    ->Args({600, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 // The same run without the filter: IMU and GPS synthesis only, i.e. the simulation share of
 // BM_WholeTrajectory.

@@ -1,5 +1,6 @@
 #include "navmc/gnss/geometry.hpp"
 
+#include "navmc/attitude/rotation.hpp"
 #include "navmc/units.hpp"
 
 #include <cmath>
@@ -16,22 +17,10 @@ Eigen::Vector3d earth_rate_cross(double w, const Eigen::Vector3d& r) {
   return Eigen::Vector3d(-w * r.y(), w * r.x(), 0.0);
 }
 
-// Below this angle the Taylor series of sin/cos used in sagnac_rotate() is exact to rounding:
-// the first omitted terms, angle^6/720 and angle^7/5040, are < 2e-21 and < 2e-25 * angle there
-// (GPS: w tau ~ 6e-6 rad).
-constexpr double kSmallAngle = 1e-3;  // rad
-
 // C_sagnac(tau) applied to r: rotates e(t_tx) coordinates into e(t_rx), Groves (8.36).
 Eigen::Vector3d sagnac_rotate(double angle, const Eigen::Vector3d& r) {
-  double c, s;
-  if (std::abs(angle) < kSmallAngle) {
-    const double a2 = angle * angle;
-    c = 1.0 - 0.5 * a2 * (1.0 - a2 / 12.0);
-    s = angle * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0));
-  } else {
-    c = std::cos(angle);
-    s = std::sin(angle);
-  }
+  double s, c;
+  sin_cos(angle, s, c);  // GPS: w tau ~ 6e-6 rad, series branch (exact to rounding)
   return Eigen::Vector3d(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
 }
 

@@ -69,7 +69,10 @@ std::string long_campaign() {
   const std::string path = (temp_root() / "signal.toml").string();
   if (!fs::exists(path)) {
     std::string text = read_file(kCampaignDir + "/ci-tiny.toml");
-    text.replace(text.find("runs = 4"), 8, "runs = 200");
+    // 2 x 600 runs: ~5 s on 2 threads here, so a signal sent after the first 5-30 runs lands
+    // well before the end even on a loaded machine (200 runs finished in < 1 s after the
+    // issue-7 speed-ups, too close to the 50 ms polling of wait_for_runs).
+    text.replace(text.find("runs = 4"), 8, "runs = 600");
     text.replace(text.find("outage_s = [0, 5]"), 17, "outage_s = 5");
     std::ofstream(path) << text;
   }
