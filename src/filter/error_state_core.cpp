@@ -65,7 +65,9 @@ void ErrorStateCore<Nx>::propagate(const ImuIncrement& measured) {
   nav_ = strapdown_update(*earth_, nav_, corrected);
 
   // Estimates follow the mean bias dynamics so that the error obeys d(db)/dt = -beta db + w.
-  if (dt != decay_dt_) {  // the IMU rate is normally constant: two exp() per rate change only
+  // The IMU rate is normally constant: two exp() per rate change only (relative 1e-9 ignores the
+  // last-bit jitter of dt = t_k+1 - t_k; the decay factors then differ by < 1e-9 dt / tau).
+  if (!(std::abs(dt - decay_dt_) <= 1e-9 * decay_dt_)) {
     decay_dt_ = dt;
     decay_a_ = cfg_.accel_bias.model == BiasModel::kGaussMarkov ? std::exp(-dt / cfg_.accel_bias.tau)
                                                                 : 1.0;

@@ -156,9 +156,10 @@ void quantize(Eigen::Vector3d& x, Eigen::Vector3d& residual, double lsb) {
 
 ImuIncrement ImuSimulator::measure(const ImuIncrement& truth) {
   if (!(truth.dt > 0.0)) throw std::invalid_argument("ImuSimulator::measure: dt must be > 0 (s)");
-  // Truth intervals are differences of sample times and jitter in the last bits; refreshing the
-  // exp/sqrt constants only on a real rate change (relative 1e-12) keeps them exact to rounding.
-  if (!(std::abs(truth.dt - cached_dt_) <= 1e-12 * cached_dt_)) update_dt_constants(truth.dt);
+  // Truth intervals are differences of sample times (~1e-13 s rounding at t ~ 1e3 s, i.e. 1e-11
+  // of a 10 ms step): refresh the exp/sqrt constants only on a real rate change (relative 1e-9;
+  // the noise scales then differ from exact by < 1e-9 relative).
+  if (!(std::abs(truth.dt - cached_dt_) <= 1e-9 * cached_dt_)) update_dt_constants(truth.dt);
   if (k_ < block_start_ || k_ - block_start_ >= kBlock) refill(k_);
 
   // Bias over this interval (fixed + turn-on + GM + random walk), held constant within it.
