@@ -73,8 +73,11 @@ TEST(StrapdownTest, StationaryInsStaysPut) {
   std::printf("stationary 600 s, free inertial: max position error %.3g m, attitude %.3g rad\n",
               max_pos, max_att);
   // Rounding only (about 1e-9 m per step in r ~ 6e6 m), amplified <2x by the vertical channel.
+  // Attitude: at most a few ulp (2.2e-16) of rotation per step, 60 000 steps -> < 5e-11 rad
+  // (an FMA build cancels to ~1e-17 rad, a portable SSE2 build accumulates ~4e-12 rad); a
+  // wrong Earth-rate term would give ~7e-5 rad/s * 600 s = 0.04 rad.
   EXPECT_LT(max_pos, 1e-5);
-  EXPECT_LT(max_att, 1e-12);
+  EXPECT_LT(max_att, 60000 * 4 * 2.2e-16);
 }
 
 TEST(StrapdownTest, InverseThenForwardReproducesVelocityAndAttitude) {
