@@ -144,6 +144,7 @@ BENCHMARK(BM_Campaign)
     ->ArgNames({"threads", "runs"})
     ->Args({1, 16})
     ->Args({2, 16})
+    ->Args({1, 64})
     ->Args({2, 64})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
