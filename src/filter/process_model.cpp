@@ -14,7 +14,6 @@
 #include <immintrin.h>
 #endif
 #include <stdexcept>
-#include <utility>
 
 namespace navmc::filter {
 
@@ -168,8 +167,9 @@ inline M3 times_w(const M3& X, double w) {
   return R;
 }
 
-// rows (3 x S) += Phi_nav,n * in over the 11 non-zero blocks of the navigation rows of Phi:
-// p row: pp pv pa pb; v row: vp vv va vb vg; a row: aa ag. `in` holds 15 rows (p v a b g).
+// out (9 rows, stride S) = [Phi_nn Phi_nr] * in over the 11 non-zero blocks of the navigation
+// rows of Phi: p row: pp pv pa pb; v row: vp vv va vb vg; a row: aa ag. `in` holds at least the
+// 15 rows p v a b g (stride S).
 struct NavPhi {
   M3 pp, pv, pa, pb, vp, vv, va, vb, vg, aa, ag;
 };
