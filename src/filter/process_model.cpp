@@ -213,8 +213,7 @@ inline void nav_phi_times(double* out, const NavPhi& F, const double* in) {
 //      for the 2x2 clock block); Q_d added from its closed-form blocks.
 template <int N>
 void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
-                                           const LinearizationPoint& lp, double T,
-                                           Eigen::Matrix<double, N, N>& P) {
+                          const LinearizationPoint& lp, double T, Eigen::Matrix<double, N, N>& P) {
   static_assert(N == state::kNx || N == state::kNxInertial);
   static_assert(N <= kW);
   constexpr bool kClock = (N == state::kNx);
