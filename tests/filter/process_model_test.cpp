@@ -57,15 +57,20 @@ TEST(ProcessModel, GravityGradientIsPhysical) {
   EXPECT_GT(worst_pm, 1e-3);  // J2 is really there
 }
 
-// Representative F: accelerating, turning flight at 45 N; all couplings non-zero.
-StateCov representative_F(const FilterConfig& cfg) {
+// Representative linearization point: accelerating, turning flight at 45 N; all couplings
+// non-zero.
+LinearizationPoint representative_lp() {
   const NavState nav = test::nominal_nav();
   LinearizationPoint lp;
   lp.r_eb_e = nav.r_eb_e;
   lp.C_b_e = nav.C_b_e;
   lp.f_ib_e = nav.C_b_e * Eigen::Vector3d(2.0, 1.0, -9.9);
   lp.gravity_gradient = gravity_gradient(EarthModel::wgs84(), nav.r_eb_e);
-  return error_dynamics(cfg, EarthModel::wgs84(), lp);
+  return lp;
+}
+
+StateCov representative_F(const FilterConfig& cfg) {
+  return error_dynamics(cfg, EarthModel::wgs84(), representative_lp());
 }
 
 TEST(ProcessModel, DiscretisationMatchesVanLoan) {
@@ -104,12 +109,7 @@ TEST(ProcessModel, DiscretisationMatchesVanLoan) {
 template <int N>
 double structured_vs_dense(const FilterConfig& cfg, double T, std::uint32_t seed) {
   using Mat = Eigen::Matrix<double, N, N>;
-  const NavState nav = test::nominal_nav();
-  LinearizationPoint lp;
-  lp.r_eb_e = nav.r_eb_e;
-  lp.C_b_e = nav.C_b_e;
-  lp.f_ib_e = nav.C_b_e * Eigen::Vector3d(2.0, 1.0, -9.9);
-  lp.gravity_gradient = gravity_gradient(EarthModel::wgs84(), nav.r_eb_e);
+  const LinearizationPoint lp = representative_lp();
   // A full, well-conditioned SPD P with the filter's scales: D (I + 0.5 R R^T / N) D.
   std::srand(seed);
   Mat R = Mat::Random();
