@@ -50,18 +50,17 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
   // finish_update(), and the sequential innovations are formed against dx inside the core.
   const NavState nav_prior = core_.nav();
   const ClockState clock_prior = core_.clock();
-  predictions_.clear();
+  // Validate the whole epoch before the first scalar update, so a bad observation never leaves
+  // the filter half-updated.
   for (const SatelliteObservation& sat : epoch.sats) {
     if (!(sat.sigma_pseudorange > 0.0) || !std::isfinite(sat.sigma_pseudorange) ||
         (use_rate && (!(sat.sigma_pseudorange_rate > 0.0) ||
                       !std::isfinite(sat.sigma_pseudorange_rate)))) {
       throw std::invalid_argument("SatelliteObservation sigma_pseudorange(_rate) must be > 0");
     }
-    predictions_.push_back(predict_satellite(sat, nav_prior, clock_prior));
   }
-  for (std::size_t i = 0; i < epoch.sats.size(); ++i) {
-    const SatelliteObservation& sat = epoch.sats[i];
-    const SatellitePrediction& p = predictions_[i];
+  for (const SatelliteObservation& sat : epoch.sats) {
+    const SatellitePrediction p = predict_satellite(sat, nav_prior, clock_prior);
     const double R_rho =
         sat.sigma_pseudorange * sat.sigma_pseudorange * cfg.pseudorange_variance_scale;
     record(res, core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),

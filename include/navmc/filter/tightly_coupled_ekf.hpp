@@ -9,11 +9,8 @@
 #include "navmc/filter/filter_config.hpp"
 #include "navmc/filter/filter_types.hpp"
 #include "navmc/filter/state_layout.hpp"
-#include "navmc/filter/tc_measurement_model.hpp"
 #include "navmc/gnss/observation.hpp"
 #include "navmc/ins/nav_state.hpp"
-
-#include <vector>
 
 namespace navmc::filter {
 
@@ -56,11 +53,6 @@ class TightlyCoupledEkf {
 
  private:
   ErrorStateCore<state::kNx> core_;
-  /// Predictions of one epoch, formed before the first scalar update (they depend only on the
-  /// prior nominal state, so the CPU overlaps them instead of interleaving them with the
-  /// latency-bound sequential updates). Capacity is kept between epochs: no allocation after
-  /// the first epoch with the largest satellite count.
-  std::vector<SatellitePrediction> predictions_;
 };
 
 }  // namespace navmc::filter
