@@ -856,6 +856,12 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
   // A killed writer leaves the superblock marked "open for SWMR writing"; clear it.
   impl->file = h5::open_file(path, true, false, false, /*clear_status_flags=*/true);
   const h5::Id& f = impl->file;
+  // A killed SWMR writer can leave chunk-index entries that point past the end-of-allocation
+  // recorded in the superblock (the metadata cache flushes them independently of the
+  // superblock): rewriting such a chunk then fails with "addr overflow", and new allocations
+  // could overlap the killed session's space. Moving the EOA to the end of the file (h5clear
+  // --increment) makes every existing chunk addressable and new space disjoint from it.
+  h5::check(H5Fincrement_filesize(f.get(), 0), "set the end of allocation to the end of " + path);
 
   std::vector<CellResumeState> states(c.cells.size());
   for (const Cell& cell : c.cells) {
