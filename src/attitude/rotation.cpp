@@ -16,15 +16,19 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& a) {
 
 Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi) {
   const double th2 = phi.squaredNorm();
-  const double th = std::sqrt(th2);
   double A, B;  // sin(th)/th, (1 - cos(th))/th^2
   // Below 0.05 rad — every attitude increment of a 100 Hz IMU up to ~290 deg/s — the series to
   // th^8 is exact in double precision (next terms th^10/11! and th^10/12! < 3e-21), and saves
-  // the sin/cos calls (~20 ns each) in every strapdown step.
-  if (th < 0.05) {
-    A = 1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0 * (1.0 - th2 / 72.0)));
-    B = 0.5 * (1.0 - th2 / 12.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0 * (1.0 - th2 / 90.0))));
+  // the sin/cos calls (~20 ns each) in every strapdown step. Constant coefficients in Horner
+  // form: no square root and no division on this path.
+  if (th2 < 0.05 * 0.05) {
+    constexpr double a1 = -1.0 / 6.0, a2 = 1.0 / 120.0, a3 = -1.0 / 5040.0, a4 = 1.0 / 362880.0;
+    constexpr double b0 = 0.5, b1 = -1.0 / 24.0, b2 = 1.0 / 720.0, b3 = -1.0 / 40320.0,
+                     b4 = 1.0 / 3628800.0;
+    A = 1.0 + th2 * (a1 + th2 * (a2 + th2 * (a3 + th2 * a4)));
+    B = b0 + th2 * (b1 + th2 * (b2 + th2 * (b3 + th2 * b4)));
   } else {
+    const double th = std::sqrt(th2);
     A = std::sin(th) / th;
     B = (1.0 - std::cos(th)) / th2;
   }

@@ -5,11 +5,55 @@
 namespace navmc {
 namespace {
 
-// q(u) of the level ellipsoid's second-degree term, H&M (2-58) with b replaced by u:
-// q = 0.5 * [(1 + 3 u^2/E^2) atan(E/u) - 3 u / E].
-double q_of_u(double u, double E) {
+// q(u) of the level ellipsoid's second-degree term, H&M (2-58) with b replaced by u, and dq/du:
+//   q = 0.5 * [(1 + 3 u^2/E^2) atan(E/u) - 3 u / E].
+// With x = E/u and y = x^2 the closed form cancels ~6 of its 16 digits near the Earth (3/x ~ 37
+// against q ~ 7e-5). Its series, from atan x = sum (-1)^n x^(2n+1) / (2n+1),
+//   q = x^3 sum_k a_k y^k,  a_k = 2 (-1)^k (k+1) / (4 (k+2)^2 - 1)   (q ~ 2 x^3 / 15),
+//   dq/du = -(x^3 / u) sum_k (3 + 2k) a_k y^k,
+// has no cancellation and no atan: for y <= 0.0075 (u >= 0.95 b, i.e. above ~ -300 km height)
+// ten terms leave < y^10 / 20 < 1e-22 relative. Below that, the closed form.
+struct QTerms {
+  double q, dq;  // q(u) (-), dq/du (1/m)
+};
+constexpr int kQTerms = 10;
+constexpr double kQSeriesMaxY = 0.0075;
+struct QCoefficients {
+  double P[kQTerms];  // a_k
+  double Q[kQTerms];  // (3 + 2k) a_k
+};
+constexpr QCoefficients make_q_coefficients() {
+  QCoefficients c{};
+  for (int k = 0; k < kQTerms; ++k) {
+    c.P[k] = 2.0 * ((k % 2) ? -1.0 : 1.0) * (k + 1) / (4.0 * (k + 2) * (k + 2) - 1.0);
+    c.Q[k] = (3.0 + 2.0 * k) * c.P[k];
+  }
+  return c;
+}
+constexpr QCoefficients kQc = make_q_coefficients();
+QTerms q_terms(double u, double E) {
+  const double inv_E = 1.0 / E;  // independent of u: off the dependency chain
   const double x = E / u;
-  return 0.5 * ((1.0 + 3.0 / (x * x)) * std::atan(x) - 3.0 / x);
+  const double y = x * x;
+  if (y <= kQSeriesMaxY) {
+    // Even and odd powers as two interleaved Horner chains in y^2 (half the latency of one).
+    static_assert(kQTerms % 2 == 0);
+    const double z = y * y;
+    double Pe = kQc.P[kQTerms - 2], Po = kQc.P[kQTerms - 1];
+    double Qe = kQc.Q[kQTerms - 2], Qo = kQc.Q[kQTerms - 1];
+    for (int k = kQTerms - 4; k >= 0; k -= 2) {
+      Pe = Pe * z + kQc.P[k];
+      Po = Po * z + kQc.P[k + 1];
+      Qe = Qe * z + kQc.Q[k];
+      Qo = Qo * z + kQc.Q[k + 1];
+    }
+    // x^3 = x y and x^3 / u = y^2 / E.
+    return {x * y * (Pe + y * Po), -(z * inv_E) * (Qe + y * Qo)};
+  }
+  const double at = std::atan(x);
+  const double u2 = u * u, E2 = E * E;
+  return {0.5 * ((1.0 + 3.0 * u2 / E2) * at - 3.0 * u / E),
+          0.5 * (6.0 * u / E2 * at - (4.0 * E2 + 6.0 * u2) / (E * (u2 + E2)))};
 }
 
 }  // namespace
@@ -18,7 +62,7 @@ EarthModel::EarthModel(const EllipsoidParams& p) : p_(p) {
   b_ = p_.a * (1.0 - p_.f);
   e2_ = p_.f * (2.0 - p_.f);
   E_ = std::sqrt(p_.a * p_.a - b_ * b_);
-  q0_ = q_of_u(b_, E_);
+  q0_ = q_terms(b_, E_).q;
   const Eigen::Vector3d equator(p_.a, 0.0, 0.0);
   const Eigen::Vector3d pole(0.0, 0.0, b_);
   gamma_a_ = gravity_ecef(equator).norm();
@@ -117,12 +161,9 @@ Eigen::Vector3d EarthModel::gravity_ecef(const Eigen::Vector3d& r) const {
   const double cos_lon = (p > 0.0) ? r.x() / p : 1.0;
   const double sin_lon = (p > 0.0) ? r.y() / p : 0.0;
 
-  // q(u) (as q_of_u()) and dq/du, sharing atan(E/u); dq/du is written out rather than via q' of
-  // H&M so the gradient below is a plain chain rule.
   const double a2 = p_.a * p_.a;
-  const double at = std::atan(E / u);
-  const double q = 0.5 * ((1.0 + 3.0 * u2 / E2) * at - 3.0 * u / E);
-  const double dq = 0.5 * (6.0 * u / E2 * at - (4.0 * E2 + 6.0 * u2) / (E * v2));
+  const QTerms qt = q_terms(u, E);
+  const double q = qt.q, dq = qt.dq;
   const double sb2 = sb * sb;
   const double dU_du = -p_.GM / v2 + 0.5 * w2 * a2 * dq / q0_ * (sb2 - 1.0 / 3.0) + w2 * u * cb * cb;
   const double dU_dbeta = (w2 * a2 * q / q0_ - w2 * v2) * sb * cb;

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace navmc::filter {
 
@@ -25,6 +26,19 @@ using state::kBa;
 using state::kBg;
 using state::kPos;
 using state::kVel;
+
+namespace {
+
+// Eight doubles as one GCC/Clang vector: with AVX-512 one register, otherwise split by the
+// compiler into SSE2/AVX halves. GCC 12 vectorises the plain padded loops of the update across
+// the wrong loop (gathers over the non-zeros of H), so the packets are written out.
+using Pack = double __attribute__((vector_size(64)));
+inline Pack* packs(double* p) { return reinterpret_cast<Pack*>(__builtin_assume_aligned(p, 64)); }
+inline const Pack* packs(const double* p) {
+  return reinterpret_cast<const Pack*>(__builtin_assume_aligned(p, 64));
+}
+
+}  // namespace
 
 double chi_square_gate_threshold(double probability) {
   if (probability == 0.0) return std::numeric_limits<double>::infinity();
@@ -106,30 +120,66 @@ void ErrorStateCore<Nx>::flush_covariance() {
 }
 
 template <int Nx>
-bool ErrorStateCore<Nx>::begin_update() {
+bool ErrorStateCore<Nx>::begin_update(std::uint32_t observed) {
   if (!health_.ok()) return false;
+  if ((observed & ~kAllStates) != 0u) {
+    throw std::invalid_argument("begin_update: observed-state mask has bits beyond the state");
+  }
   flush_covariance();
   dx_.setZero();
-  return health_.ok();
+  if (!health_.ok()) return false;
+  n_obs_ = n_unobs_ = n_deferred_ = 0;
+  for (int j = 0; j < Nx; ++j) {
+    if ((observed >> j) & 1u) {
+      slot_[j] = n_obs_;
+      obs_[n_obs_++] = j;
+    } else {
+      slot_[j] = -1;
+      unobs_[n_unobs_++] = j;
+    }
+  }
+  // W row o = column O[o] of P, zero-padded to kS (the padding stays zero through the updates).
+  for (int o = 0; o < n_obs_; ++o) {
+    const double* __restrict src = P_.data() + obs_[o] * Nx;
+    double* __restrict dst = W_ + o * kS;
+    for (int i = 0; i < Nx; ++i) dst[i] = src[i];
+    for (int i = Nx; i < kS; ++i) dst[i] = 0.0;
+  }
+  in_update_ = true;
+  return true;
 }
 
 template <int Nx>
 ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, double R) {
+  if (!in_update_) throw std::logic_error("process_scalar outside begin_update/finish_update");
+  ScalarInnovation out;
+  if (!health_.ok()) {
+    out.normalized = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
   // TC rows have 4 (pseudorange) or 7 (rate) non-zeros out of 17: gather them once, so P H^T,
   // H P H^T and H dx cost O(nnz Nx) instead of O(Nx^2).
   int nz[Nx];
   int m = 0;
   for (int j = 0; j < Nx; ++j) {
-    if (H(j) != 0.0) nz[m++] = j;
+    if (H(j) != 0.0) {
+      if (slot_[j] < 0) {
+        throw std::invalid_argument("process_scalar: H has a non-zero in state " +
+                                    std::to_string(j) + ", outside the mask of begin_update()");
+      }
+      nz[m++] = j;
+    }
   }
-  ScalarInnovation out;
-  // Raw-pointer loops over whole columns: Eigen evaluates 17-long column blocks of a 17x17
-  // matrix with 2-wide packets here, these loops vectorise at full width.
-  alignas(64) double p[Nx] = {};
-  for (int t = 0; t < m; ++t) {
-    const double* __restrict Pt = P_.data() + nz[t] * Nx;
-    const double ht = H(nz[t]);
-    for (int i = 0; i < Nx; ++i) p[i] += ht * Pt[i];
+  // p = P H^T from the observed columns (W rows), whole padded vectors.
+  alignas(64) double p[kS];
+  {
+    Pack acc[kPacks] = {};
+    for (int t = 0; t < m; ++t) {
+      const Pack* Wt = packs(W_ + slot_[nz[t]] * kS);
+      const double ht = H(nz[t]);
+      for (int q = 0; q < kPacks; ++q) acc[q] += ht * Wt[q];
+    }
+    for (int q = 0; q < kPacks; ++q) packs(p)[q] = acc[q];
   }
   double Hdx = 0.0;
   double HPHt = 0.0;
@@ -148,30 +198,78 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
     out.normalized = std::numeric_limits<double>::quiet_NaN();
     return out;
   }
-  out.normalized = nu / std::sqrt(S);
+  const double sqrt_S = std::sqrt(S);
+  out.normalized = nu / sqrt_S;
   out.accepted = (nu * nu <= gate_threshold_ * S);
   if (!out.accepted) return out;
 
+  if (n_deferred_ == kMaxDeferred) apply_deferred();
   const double inv_S = 1.0 / S;
-  alignas(64) double k[Nx];
-  for (int i = 0; i < Nx; ++i) k[i] = p[i] * inv_S;
+  alignas(64) double k[kS];
+  for (int q = 0; q < kPacks; ++q) packs(k)[q] = packs(p)[q] * inv_S;
   for (int i = 0; i < Nx; ++i) dx_(i) += k[i] * nu;
   // Joseph form (I - K H) P (I - K H)^T + K R K^T expanded with p = P H^T, S = H p + R:
   //   = P - K p^T - p K^T + S K K^T = P + K (S K - p)^T - p K^T,
   // algebraically the Joseph form for any gain K (so insensitive to rounding in K to first
-  // order), in one O(Nx^2) pass over P. Symmetrised in finish_update().
-  double* __restrict Pd = P_.data();
-  for (int j = 0; j < Nx; ++j) {
+  // order), applied to the observed columns. Off the chain of dependent updates: the P(U, U)
+  // term, which for the optimal gain is -p_U p_U^T / S, kept as g = p / sqrt(S) (its product
+  // g_i g_j is symmetric in i, j, so the deferred block comes out exactly symmetric).
+  for (int o = 0; o < n_obs_; ++o) {
+    const int j = obs_[o];
     const double wj = S * k[j] - p[j], kj = k[j];
-    double* __restrict c = Pd + j * Nx;
-    for (int i = 0; i < Nx; ++i) c[i] += wj * k[i] - kj * p[i];
+    Pack* c = packs(W_ + o * kS);
+    for (int q = 0; q < kPacks; ++q) c[q] += wj * packs(k)[q] - kj * packs(p)[q];
+  }
+  if (n_unobs_ > 0) {
+    const double inv_sqrt_S = 1.0 / sqrt_S;
+    Pack* g = packs(G_ + n_deferred_ * kS);
+    for (int q = 0; q < kPacks; ++q) g[q] = packs(p)[q] * inv_sqrt_S;
+    ++n_deferred_;
   }
   return out;
 }
 
 template <int Nx>
+void ErrorStateCore<Nx>::apply_deferred() {
+  // P(U, U) -= sum_s g_s,U g_s,U^T: for each column u, one accumulation over the scalars with
+  // full-width vectors over all rows (only the rows in U are kept).
+  for (int b = 0; b < n_unobs_; ++b) {
+    const int j = unobs_[b];
+    alignas(64) double acc[kS];
+    Pack sum[kPacks] = {};
+    for (int s = 0; s < n_deferred_; ++s) {
+      const Pack* g = packs(G_ + s * kS);
+      const double gj = G_[s * kS + j];
+      for (int q = 0; q < kPacks; ++q) sum[q] += gj * g[q];
+    }
+    for (int q = 0; q < kPacks; ++q) packs(acc)[q] = sum[q];
+    double* __restrict c = P_.data() + j * Nx;
+    for (int a = 0; a < n_unobs_; ++a) c[unobs_[a]] -= acc[unobs_[a]];
+  }
+  n_deferred_ = 0;
+}
+
+template <int Nx>
 void ErrorStateCore<Nx>::finish_update() {
+  if (!in_update_) return;  // no epoch open (e.g. begin_update() returned false)
+  in_update_ = false;
   if (!health_.ok()) return;
+  apply_deferred();
+  // Write the observed columns back, exactly symmetric: P(i, o) = P(o, i) = W(o, i) for i in U,
+  // the mean of the two Joseph-updated copies inside O x O.
+  double* __restrict Pd = P_.data();
+  for (int a = 0; a < n_obs_; ++a) {
+    const int o = obs_[a];
+    const double* __restrict w = W_ + a * kS;
+    for (int b = 0; b < n_unobs_; ++b) {
+      const int u = unobs_[b];
+      Pd[o * Nx + u] = Pd[u * Nx + o] = w[u];
+    }
+    for (int b = a; b < n_obs_; ++b) {
+      const int q = obs_[b];
+      Pd[o * Nx + q] = Pd[q * Nx + o] = 0.5 * (w[q] + W_[b * kS + o]);
+    }
+  }
   nav_.r_eb_e -= dx_.template segment<3>(kPos);
   nav_.v_eb_e -= dx_.template segment<3>(kVel);
   nav_.C_b_e = orthonormalize(exp_so3(dx_.template segment<3>(kAtt)) * nav_.C_b_e);
@@ -182,7 +280,6 @@ void ErrorStateCore<Nx>::finish_update() {
     clock_.drift -= dx_(state::kClkDrift);
   }
   dx_.setZero();
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
   check_health(true);
 }
 

@@ -33,7 +33,9 @@ UpdateResult LooselyCoupledEkf::update(const PositionVelocityFix& fix) {
     res.health = core_.health();
     return res;
   }
-  if (!core_.begin_update()) {
+  // The whitened rows L^-1 [I6 0] touch position and velocity only.
+  using Core = ErrorStateCore<state::kNxInertial>;
+  if (!core_.begin_update(Core::state_mask(state::kPos, 3) | Core::state_mask(state::kVel, 3))) {
     res.health = core_.health();
     return res;
   }

@@ -20,14 +20,8 @@ SatellitePrediction predict_satellite(const SatelliteObservation& sat, const Nav
   p.H_pseudorange(state::kClkBias) = 1.0;
 
   // Relative velocity w (geometry.hpp, Groves 8.44) for the line-of-sight rotation term.
-  const double angle = kOmegaIeGps * los.range / units::kSpeedOfLight;
-  double s, c;
-  sin_cos(angle, s, c);  // Sagnac angle ~1e-6 rad: series branch
-  Eigen::Matrix3d C_s;
-  C_s << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
+  const Eigen::Vector3d& w = los.v_rel_e;
   const Eigen::Vector3d omega_ie_e(0.0, 0.0, kOmegaIeGps);
-  const Eigen::Vector3d w = C_s * (sat.v_ej_e + omega_ie_e.cross(sat.r_ej_e)) -
-                            (nav.v_eb_e + omega_ie_e.cross(nav.r_eb_e));
   const Eigen::Vector3d w_perp = w - u.dot(w) * u;
   p.H_pseudorange_rate.segment<3>(state::kPos) =
       -w_perp.transpose() / los.range - u.transpose() * skew(omega_ie_e);

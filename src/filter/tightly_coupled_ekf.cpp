@@ -9,7 +9,9 @@
 
 #include "navmc/filter/tc_measurement_model.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 
 namespace navmc::filter {
@@ -39,7 +41,12 @@ void record(UpdateResult& res, ScalarInnovation s, int prn, MeasurementKind kind
 UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
   UpdateResult res;
   res.n_satellites = static_cast<int>(epoch.sats.size());
-  if (epoch.sats.empty() || !core_.begin_update()) {
+  // Pseudorange and rate rows touch position, velocity and clock only (tc_measurement_model.hpp).
+  using Core = ErrorStateCore<state::kNx>;
+  constexpr std::uint32_t kObserved = Core::state_mask(state::kPos, 3) |
+                                      Core::state_mask(state::kVel, 3) |
+                                      Core::state_mask(state::kClkBias, 2);
+  if (epoch.sats.empty() || !core_.begin_update(kObserved)) {
     res.health = core_.health();
     return res;
   }
@@ -59,19 +66,31 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
       throw std::invalid_argument("SatelliteObservation sigma_pseudorange(_rate) must be > 0");
     }
   }
-  for (const SatelliteObservation& sat : epoch.sats) {
-    const SatellitePrediction p = predict_satellite(sat, nav_prior, clock_prior);
-    const double R_rho =
-        sat.sigma_pseudorange * sat.sigma_pseudorange * cfg.pseudorange_variance_scale;
-    record(res, core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),
-           sat.prn, MeasurementKind::kPseudorange);
-    if (use_rate) {
-      const double R_rate = sat.sigma_pseudorange_rate * sat.sigma_pseudorange_rate *
-                            cfg.pseudorange_rate_variance_scale;
-      record(res,
-             core_.process_scalar(p.H_pseudorange_rate, p.pseudorange_rate - sat.pseudorange_rate,
-                                  R_rate),
-             sat.prn, MeasurementKind::kPseudorangeRate);
+  // Predictions first, a block of satellites at a time: they are independent of each other and
+  // of the updates, so their square roots and divisions overlap instead of each waiting behind
+  // the chain of dependent scalar updates (the block bounds the stack, any epoch size works).
+  constexpr std::size_t kBlock = 16;
+  SatellitePrediction pred[kBlock];
+  for (std::size_t first = 0; first < epoch.sats.size(); first += kBlock) {
+    const std::size_t n = std::min(kBlock, epoch.sats.size() - first);
+    for (std::size_t i = 0; i < n; ++i) {
+      pred[i] = predict_satellite(epoch.sats[first + i], nav_prior, clock_prior);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const SatelliteObservation& sat = epoch.sats[first + i];
+      const SatellitePrediction& p = pred[i];
+      const double R_rho =
+          sat.sigma_pseudorange * sat.sigma_pseudorange * cfg.pseudorange_variance_scale;
+      record(res, core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),
+             sat.prn, MeasurementKind::kPseudorange);
+      if (use_rate) {
+        const double R_rate = sat.sigma_pseudorange_rate * sat.sigma_pseudorange_rate *
+                              cfg.pseudorange_rate_variance_scale;
+        record(res,
+               core_.process_scalar(p.H_pseudorange_rate,
+                                    p.pseudorange_rate - sat.pseudorange_rate, R_rate),
+               sat.prn, MeasurementKind::kPseudorangeRate);
+      }
     }
   }
   core_.finish_update();

@@ -42,7 +42,8 @@ LineOfSight line_of_sight_for_light_time(const Eigen::Vector3d& r_ej_e, const Ei
   const Eigen::Vector3d v_sat =
       sagnac_rotate(angle, Eigen::Vector3d(v_ej_e + earth_rate_cross(omega_ie, r_ej_e)));
   const Eigen::Vector3d v_rx = v_eb_e + earth_rate_cross(omega_ie, r_eb_e);
-  los.range_rate = los.u_bj_e.dot(v_sat - v_rx);
+  los.v_rel_e = v_sat - v_rx;
+  los.range_rate = los.u_bj_e.dot(los.v_rel_e);
   return los;
 }
 

@@ -21,6 +21,8 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 
@@ -155,6 +157,7 @@ TEST(ErrorStateCore, SequentialNisEqualsBatchForLinearModel) {
     ASSERT_TRUE(si.accepted);
     nis_seq += si.normalized * si.normalized;
   }
+  core.finish_update();  // P() is updated when the epoch ends
   const StateCov P_seq = core.P();
   const Eigen::Matrix<double, m, m> S = H * s.P0 * H.transpose() + Eigen::Matrix<double, m, m>(r.asDiagonal());
   const double nis_batch = z.dot(S.llt().solve(z));
@@ -164,6 +167,60 @@ TEST(ErrorStateCore, SequentialNisEqualsBatchForLinearModel) {
               scaled_cov_diff(P_seq, P_batch));
   EXPECT_NEAR(nis_seq, nis_batch, 1e-10 * nis_batch);
   EXPECT_LT(scaled_cov_diff(P_seq, P_batch), 1e-9);
+}
+
+TEST(ErrorStateCore, ObservedColumnUpdateEqualsFullUpdate) {
+  // Rows with non-zeros in position, velocity and clock only (the TC pattern), processed once on
+  // the whole P and once on the observed columns with the deferred P(U, U) terms. 40 rows, more
+  // than the deferral capacity, so the early flush is exercised too. Both must agree to rounding
+  // and the masked result must be exactly symmetric.
+  const Scenario s(13);
+  using Core = ErrorStateCore<kNx>;
+  Core full(FilterConfig{}, earth(), s.nav_hat, s.b_hat, s.c_hat, s.P0);
+  Core masked = full;
+  const std::uint32_t mask = Core::state_mask(state::kPos, 3) | Core::state_mask(state::kVel, 3) |
+                             Core::state_mask(state::kClkBias, 2);
+  const PhiloxStream rnd(test::kSeed, 13, NoiseSource::kGnssCode, 7);
+  const StateVec sig = test::typical_sigma();
+  ASSERT_TRUE(full.begin_update());
+  ASSERT_TRUE(masked.begin_update(mask));
+  std::uint64_t k = 0;
+  double worst_nu = 0.0;
+  for (int row = 0; row < 40; ++row) {
+    StateRow h = StateRow::Zero();
+    for (int j = 0; j < kNx; ++j) {
+      if ((mask >> j) & 1u) h(j) = rnd.normal(k++) / sig(j);
+    }
+    const double z = 2.0 * rnd.normal(k++), r = 0.5 + std::abs(rnd.normal(k++));
+    const ScalarInnovation a = full.process_scalar(h, z, r);
+    const ScalarInnovation b = masked.process_scalar(h, z, r);
+    ASSERT_EQ(a.accepted, b.accepted);
+    worst_nu = std::max(worst_nu, std::abs(a.normalized - b.normalized));
+  }
+  full.finish_update();
+  masked.finish_update();
+  ASSERT_TRUE(masked.health().ok());
+  const double dP = scaled_cov_diff(masked.P(), full.P());
+  const double dr = (masked.nav().r_eb_e - full.nav().r_eb_e).norm();
+  std::printf("masked vs full: scaled P diff %.3e, position diff %.3e m, normalized diff %.3e\n",
+              dP, dr, worst_nu);
+  EXPECT_LT(dP, 1e-12);
+  EXPECT_LT(dr, 1e-9);
+  EXPECT_LT(worst_nu, 1e-12);
+  EXPECT_EQ((masked.P() - masked.P().transpose()).cwiseAbs().maxCoeff(), 0.0);
+  // Against the untouched prior, the update must have changed the unobserved block (the
+  // deferred terms were applied) — otherwise the comparison above could pass vacuously on P(U,U).
+  const Core prior(FilterConfig{}, earth(), s.nav_hat, s.b_hat, s.c_hat, s.P0);
+  EXPECT_GT(scaled_cov_diff(masked.P().block<9, 9>(state::kAtt, state::kAtt),
+                            prior.P().block<9, 9>(state::kAtt, state::kAtt)),
+            1e-6);
+
+  // A row outside the mask is a programming error, reported before it touches the state.
+  Core strict(FilterConfig{}, earth(), s.nav_hat, s.b_hat, s.c_hat, s.P0);
+  ASSERT_TRUE(strict.begin_update(mask));
+  StateRow att = StateRow::Zero();
+  att(state::kAtt) = 1.0;
+  EXPECT_THROW(strict.process_scalar(att, 0.1, 1.0), std::invalid_argument);
 }
 
 TEST(TightlyCoupledEkf, JosephKeepsCovarianceSymmetricPositiveDefinite) {

@@ -29,9 +29,14 @@ struct Euler {
 /// rounding) replaces the libm call, which costs ~20 ns; libm otherwise.
 inline void sin_cos(double x, double& s, double& c) {
   if (x < 1e-3 && x > -1e-3) {
+    // Horner form with the coefficients as constants: a division by 6.0 is not turned into a
+    // multiplication (it would round differently), and five chained divisions cost more than
+    // the polynomial.
+    constexpr double s3 = -1.0 / 6.0, s5 = 1.0 / 120.0, s7 = -1.0 / 5040.0;
+    constexpr double c2 = -0.5, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0;
     const double x2 = x * x;
-    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0)));
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0));
+    s = x + x * x2 * (s3 + x2 * (s5 + x2 * s7));
+    c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * c6));
   } else {
     s = std::sin(x);
     c = std::cos(x);
@@ -41,7 +46,7 @@ inline void sin_cos(double x, double& s, double& c) {
 /// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b.
 Eigen::Matrix3d skew(const Eigen::Vector3d& a);
 
-/// SO(3) exponential of a rotation vector (rad). Uses Taylor series below 1e-6 rad.
+/// SO(3) exponential of a rotation vector (rad). Taylor series below 0.05 rad (exact to rounding).
 Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi);
 
 /// SO(3) logarithm: rotation vector (rad) with |phi| in [0, pi]. Accurate near 0 and near pi.

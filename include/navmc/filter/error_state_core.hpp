@@ -4,6 +4,14 @@
 /// loosely coupled and INS-only (15 states) filters: bias-corrected strapdown mechanization,
 /// covariance propagation, sequential scalar Joseph-form updates and feedback.
 ///
+/// Measurement epochs whose rows touch only a subset O of the states (TC: position, velocity,
+/// clock; LC: position, velocity) run on the columns P(:, O) alone: every quantity a scalar
+/// update needs (P h, h P h^T, the gain, the next P(:, O)) depends on those columns only, so the
+/// chain of dependent updates works on |O| x Nx numbers instead of Nx x Nx. The block P(U, U) of
+/// the other states U receives the sum of its rank-one terms -sum_s p_s,U p_s,U^T / S_s once, at
+/// the end of the epoch, with no dependency between the terms. Same algebra, reordered; see
+/// begin_update().
+///
 /// Error convention (state_layout.hpp): dx = x_hat - x; C_hat_b_e = (I - [psi x]) C_b_e.
 /// Measurement convention: for a measurement y = h(x) + v, the filter forms
 ///   z = h(x_hat) - y  ~=  H dx - v,   H = d h / d dx   (Jacobian w.r.t. the error state),
@@ -24,6 +32,8 @@
 #include "navmc/ins/nav_state.hpp"
 
 #include <Eigen/Core>
+
+#include <cstdint>
 
 namespace navmc::filter {
 
@@ -59,23 +69,36 @@ class ErrorStateCore {
   /// none). Called automatically before every update.
   void flush_covariance();
 
+  /// Bit mask with the bits of states [first, first + count) set, for begin_update().
+  static constexpr std::uint32_t state_mask(int first, int count) {
+    return ((count >= 32 ? 0u : (1u << count)) - 1u) << first;
+  }
+  /// Every state: the default of begin_update().
+  static constexpr std::uint32_t kAllStates = state_mask(0, Nx);
+
   /// Start a measurement epoch: flush the covariance, set dx = 0. Returns false if diverged.
-  bool begin_update();
+  /// @param[in] observed  bit j set if some row of this epoch may have H(j) != 0. The epoch then
+  ///                      works on P(:, observed) and defers the rest (file comment); a row
+  ///                      with a non-zero outside the mask makes process_scalar() throw.
+  bool begin_update(std::uint32_t observed = kAllStates);
 
   /// One sequential scalar update of the error state with the measurement row H (1 x Nx),
   /// z = h(x_hat) - y (evaluated at the epoch's prior nominal state) and noise variance R.
-  /// Joseph form. Gate: reject if nu^2 / S > gate threshold.
+  /// Joseph form on the observed columns. Gate: reject if nu^2 / S > gate threshold.
+  /// @throws std::invalid_argument if H has a non-zero outside the mask given to begin_update()
   ScalarInnovation process_scalar(const Row& H, double z, double R);
 
-  /// End a measurement epoch: feed dx back into the nominal state, reset dx, symmetrise P and
-  /// check health (finite, LLT, position-sigma bound).
+  /// End a measurement epoch: apply the deferred P(U, U) terms, feed dx back into the nominal
+  /// state, reset dx, write back P (exactly symmetric) and check health (finite, positive
+  /// definite, position-sigma bound).
   void finish_update();
 
   const NavState& nav() const { return nav_; }
   const InertialBiases& biases() const { return biases_; }
   /// Clock estimate (m, m/s); always zero for the 15-state filters.
   const ClockState& clock() const { return clock_; }
-  /// Error covariance as of the last covariance propagation (see covariance_time()).
+  /// Error covariance as of the last covariance propagation or finished update (see
+  /// covariance_time()); between begin_update() and finish_update() it is not yet updated.
   const Cov& P() const { return P_; }
   /// Time (s) P refers to; differs from nav().t while IMU steps are pending (interval > 1).
   double covariance_time() const { return P_time_; }
@@ -88,6 +111,13 @@ class ErrorStateCore {
  private:
   void check_health(bool factorize);
   void set_failure(FilterStatus s, const char* reason);
+  void apply_deferred();
+
+  // Padded row length of the update work arrays: whole 512-bit vectors, no remainder loops.
+  static constexpr int kS = (Nx + 7) / 8 * 8;
+  static constexpr int kPacks = kS / 8;
+  // Accepted scalars whose P(U, U) terms may wait; a larger epoch flushes them early.
+  static constexpr int kMaxDeferred = 24;
 
   FilterConfig cfg_;
   const EarthModel* earth_;
@@ -101,6 +131,19 @@ class ErrorStateCore {
   double P_time_;
   FilterHealth health_;
   GravityGradientCache gravity_gradient_;
+
+  // Measurement epoch in progress: observed states O (ascending), their slot in W_ (-1: in U),
+  // the unobserved states U, W_ row o = column O[o] of the current P, and the deferred
+  // g_s = p_s / sqrt(S_s) of the accepted scalars (full padded rows).
+  bool in_update_ = false;
+  int n_obs_ = 0;
+  int n_unobs_ = 0;
+  int n_deferred_ = 0;
+  int obs_[Nx] = {};
+  int unobs_[Nx] = {};
+  int slot_[Nx] = {};
+  alignas(64) double W_[Nx * kS] = {};
+  alignas(64) double G_[kMaxDeferred * kS] = {};
 
   // Covariance-propagation accumulators since the last flush.
   int acc_steps_ = 0;

@@ -19,6 +19,9 @@ struct LineOfSight {
   double range = 0.0;                                   ///< geometric range incl. Sagnac (m)
   Eigen::Vector3d u_bj_e = Eigen::Vector3d::Zero();     ///< unit vector receiver -> satellite, in e
   double range_rate = 0.0;                              ///< d(range)/dt (m/s)
+  /// Relative inertial velocity C_s (v_ej_e + Omega_ie r_ej_e) - (v_eb_e + Omega_ie r_eb_e)
+  /// resolved in e at reception (m/s); range_rate = u_bj_e . v_rel_e.
+  Eigen::Vector3d v_rel_e = Eigen::Vector3d::Zero();
 };
 
 /// Geometric range and range rate from the receiver at (r_eb_e, v_eb_e) at reception time to a
