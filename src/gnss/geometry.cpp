@@ -11,6 +11,9 @@ namespace {
 
 constexpr double kLightTimeTolerance = 1e-12;  // s, header contract
 constexpr int kMaxLightTimeIterations = 10;
+// Largest shift (m) of the line of sight by the final light-time step that line_of_sight() applies
+// to first order (range error < shift^2 / range ~ 1e-14 m); GPS needs at most ~3e-4 m.
+constexpr double kMaxLinearShift = 1e-2;
 
 // Omega_ie x r for Omega_ie = [0, 0, w].
 Eigen::Vector3d earth_rate_cross(double w, const Eigen::Vector3d& r) {
@@ -57,13 +60,46 @@ LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& 
   const double c = units::kSpeedOfLight;
   double tau = ((r_ej_e - r_eb_e).norm() + omega_ie * (r_ej_e.x() * r_eb_e.y() - r_ej_e.y() * r_eb_e.x()) / c) / c;
   const double q = std::abs(omega_ie) * r_ej_e.norm() / c;
+  // The last step evaluates the geometry at tau and yields tau_new; the geometry at tau_new is
+  // that at tau moved by the rotation increment da = w (tau_new - tau) (|da| <= 1e-11 rad when the
+  // test passes for GPS): C(a + da) x = C(a) x + da (y', -x', 0) with (x', y') = C(a) x, to
+  // (da)^2 |x| ~ 1e-15 m, and the range to first order in |da r| <= 3e-4 m (second order
+  // ~ 1e-15 m). This replaces a second rotation, square root and division.
+  Eigen::Vector3d r_rot = r_ej_e;
+  Eigen::Vector3d d = r_ej_e - r_eb_e;
+  double range = 0.0;
+  double tau_eval = tau;
   for (int it = 0; it < kMaxLightTimeIterations; ++it) {
-    const double tau_new = sagnac_range(r_ej_e, r_eb_e, tau, omega_ie) / c;
+    tau_eval = tau;
+    r_rot = sagnac_rotate(omega_ie * tau, r_ej_e);
+    d = r_rot - r_eb_e;
+    range = d.norm();
+    const double tau_new = range / c;
     const bool done = std::abs(tau_new - tau) * q <= kLightTimeTolerance * (1.0 - q);
     tau = tau_new;
     if (done) break;
   }
-  return line_of_sight_for_light_time(r_ej_e, v_ej_e, r_eb_e, v_eb_e, tau, omega_ie);
+  const double da = omega_ie * (tau - tau_eval);
+  const Eigen::Vector3d dd(da * r_rot.y(), -da * r_rot.x(), 0.0);
+  if (!(dd.squaredNorm() <= kMaxLinearShift * kMaxLinearShift)) {
+    // Not reached for GNSS geometry; exact evaluation for anything else.
+    return line_of_sight_for_light_time(r_ej_e, v_ej_e, r_eb_e, v_eb_e, tau, omega_ie);
+  }
+  LineOfSight los;
+  const double inv_range0 = 1.0 / range;
+  d += dd;
+  los.range = range + d.dot(dd) * inv_range0 - 0.5 * dd.squaredNorm() * inv_range0;
+  // 1 / range_new to first order in the relative change (~1e-11): second order ~1e-22.
+  const double inv_range = inv_range0 * (1.0 - (los.range - range) * inv_range0);
+  los.u_bj_e = d * inv_range;
+  // Groves (8.44) at tau: the satellite's inertial velocity rotated by C(w tau).
+  const double a = omega_ie * tau;
+  const Eigen::Vector3d v_sat =
+      sagnac_rotate(a, Eigen::Vector3d(v_ej_e + earth_rate_cross(omega_ie, r_ej_e)));
+  const Eigen::Vector3d v_rx = v_eb_e + earth_rate_cross(omega_ie, r_eb_e);
+  los.v_rel_e = v_sat - v_rx;
+  los.range_rate = los.u_bj_e.dot(los.v_rel_e);
+  return los;
 }
 
 }  // namespace navmc

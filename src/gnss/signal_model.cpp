@@ -9,7 +9,10 @@ namespace navmc {
 
 namespace {
 constexpr double kFllHighCn0Dbhz = 35.0;  // above: F = 1, below: F = 2 (Kaplan §5.6.2)
-double db_to_ratio(double db) { return std::pow(10.0, db / 10.0); }
+// 10^(db/10) as exp: about half the cost of std::pow(10, .), called 2-3 times per satellite and
+// epoch; the two differ by an ulp or so.
+constexpr double kLn10Over10 = 0.23025850929940456840;  // ln(10) / 10
+double db_to_ratio(double db) { return std::exp(db * kLn10Over10); }
 }  // namespace
 
 double antenna_gain_db(double elevation, double rolloff_db) {

@@ -292,23 +292,32 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
           res.reason = nav.health().reason;
           break;
         }
-        const InertialBiases b_true{imu.accel_bias(), imu.gyro_bias()};
-        const ClockState c_true{epoch_truth.clock_bias, epoch_truth.clock_drift};
-        StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
-        const StateCov P = nav.P();
-        if (n == 15) e.tail<2>().setConstant(nan);
-        // The filters factorise P after every update themselves; the full positive-definiteness
-        // test here matters for INS-only (no updates) and runs at the record epochs only, where
-        // NEES factorises P anyway (at every GPS epoch it cost ~5 % of a run).
+        // Between record epochs only the divergence bound on the position error is tested: the
+        // filter's own health check already guarantees a finite state and covariance there, and
+        // the full error (attitude logarithm, copy of P) is needed only where it is recorded.
         const bool record_now = gps_k % sc.record.every_n_gps_epochs == 0 || k == n_imu;
-        const filter::FilterHealth h = filter::assess_estimation_error(
-            e.head(n), P.topLeftCorner(n, n), sc.record.divergence_position_error, record_now);
-        if (!h.ok()) {
+        if (!record_now &&
+            (nav.nav().r_eb_e - x.r_eb_e).norm() > sc.record.divergence_position_error) {
           res.status = RunStatus::kDiverged;
-          res.reason = h.reason;
+          res.reason = "position error above bound";
           break;
         }
         if (record_now) {
+          const InertialBiases b_true{imu.accel_bias(), imu.gyro_bias()};
+          const ClockState c_true{epoch_truth.clock_bias, epoch_truth.clock_drift};
+          StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
+          const StateCov P = nav.P();
+          if (n == 15) e.tail<2>().setConstant(nan);
+          // The filters factorise P after every update themselves; the full positive-definiteness
+          // test here matters for INS-only (no updates), at the record epochs, where NEES
+          // factorises P anyway (at every GPS epoch it cost ~5 % of a run).
+          const filter::FilterHealth h = filter::assess_estimation_error(
+              e.head(n), P.topLeftCorner(n, n), sc.record.divergence_position_error, true);
+          if (!h.ok()) {
+            res.status = RunStatus::kDiverged;
+            res.reason = h.reason;
+            break;
+          }
           EpochRecord r;
           r.t = x.t;
           r.error = e;

@@ -65,6 +65,36 @@ TEST(LineOfSight, LightTimeConverged) {
   EXPECT_NEAR(los.range, (rot - rr).norm(), 1e-6);
 }
 
+TEST(LineOfSight, EqualsExactGeometryAtTheConvergedLightTime) {
+  // line_of_sight() applies its last light-time step to first order; it must agree with the
+  // geometry evaluated exactly at the fully converged light time (tau iterated to a fixed point).
+  // Bounds: rounding of ranges of 2e7 m (ulp 4e-9 m) and of unit vectors (1e-16).
+  const Constellation c = make_gps24(kEpoch);
+  const EarthModel& earth = EarthModel::wgs84();
+  const Eigen::Vector3d v_rx(150.0, -60.0, 10.0);
+  double worst_range = 0.0, worst_u = 0.0, worst_rate = 0.0;
+  int n = 0;
+  for (double lat : {-50.0, 0.0, 40.0}) {
+    const Eigen::Vector3d rr = earth.geodetic_to_ecef({lat * units::kDeg, 20.0 * units::kDeg, 300.0});
+    for (const OrbitElements& el : c.satellites) {
+      const SatelliteState s = evaluate_orbit(el, 5000.0);
+      const LineOfSight los = line_of_sight(s.r_ej_e, s.v_ej_e, rr, v_rx);
+      double tau = (s.r_ej_e - rr).norm() / kC;
+      for (int i = 0; i < 8; ++i) tau = sagnac_range(s.r_ej_e, rr, tau) / kC;
+      const LineOfSight ref = line_of_sight_for_light_time(s.r_ej_e, s.v_ej_e, rr, v_rx, tau);
+      worst_range = std::max(worst_range, std::abs(los.range - ref.range));
+      worst_u = std::max(worst_u, (los.u_bj_e - ref.u_bj_e).norm());
+      worst_rate = std::max(worst_rate, std::abs(los.range_rate - ref.range_rate));
+      ++n;
+    }
+  }
+  std::printf("%d lines of sight vs exact: range %.2e m, u %.2e, rate %.2e m/s\n", n, worst_range,
+              worst_u, worst_rate);
+  EXPECT_LT(worst_range, 3e-8);
+  EXPECT_LT(worst_u, 1e-15);
+  EXPECT_LT(worst_rate, 1e-10);
+}
+
 TEST(LineOfSight, RangeRateMatchesDifferencedRange) {
   // Moving receiver; the satellite at t_tx(t_rx) from the orbit. Groves (8.44) neglects the
   // d(tau)/dt factor, |rhodot|^2 / c <= 2 mm/s for GPS, so the tolerance is 5 mm/s.
