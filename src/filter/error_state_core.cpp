@@ -126,7 +126,7 @@ bool ErrorStateCore<Nx>::begin_update(std::uint32_t observed) {
     throw std::invalid_argument("begin_update: observed-state mask has bits beyond the state");
   }
   flush_covariance();
-  dx_.setZero();
+  for (double& x : dx_) x = 0.0;
   if (!health_.ok()) return false;
   n_obs_ = n_unobs_ = n_deferred_ = 0;
   for (int j = 0; j < Nx; ++j) {
@@ -184,7 +184,7 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
   double Hdx = 0.0;
   double HPHt = 0.0;
   for (int t = 0; t < m; ++t) {
-    Hdx += H(nz[t]) * dx_(nz[t]);
+    Hdx += H(nz[t]) * dx_[nz[t]];
     HPHt += H(nz[t]) * p[nz[t]];
   }
   const double S = HPHt + R;
@@ -207,7 +207,7 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
   const double inv_S = 1.0 / S;
   alignas(64) double k[kS];
   for (int q = 0; q < kPacks; ++q) packs(k)[q] = packs(p)[q] * inv_S;
-  for (int i = 0; i < Nx; ++i) dx_(i) += k[i] * nu;
+  for (int q = 0; q < kPacks; ++q) packs(dx_)[q] += packs(k)[q] * nu;
   // Joseph form (I - K H) P (I - K H)^T + K R K^T expanded with p = P H^T, S = H p + R:
   //   = P - K p^T - p K^T + S K K^T = P + K (S K - p)^T - p K^T,
   // algebraically the Joseph form for any gain K (so insensitive to rounding in K to first
@@ -270,16 +270,17 @@ void ErrorStateCore<Nx>::finish_update() {
       Pd[o * Nx + q] = Pd[q * Nx + o] = 0.5 * (w[q] + W_[b * kS + o]);
     }
   }
-  nav_.r_eb_e -= dx_.template segment<3>(kPos);
-  nav_.v_eb_e -= dx_.template segment<3>(kVel);
-  nav_.C_b_e = orthonormalize(exp_so3(dx_.template segment<3>(kAtt)) * nav_.C_b_e);
-  biases_.b_a -= dx_.template segment<3>(kBa);
-  biases_.b_g -= dx_.template segment<3>(kBg);
+  const Eigen::Map<const Vec> dx(dx_);
+  nav_.r_eb_e -= dx.template segment<3>(kPos);
+  nav_.v_eb_e -= dx.template segment<3>(kVel);
+  nav_.C_b_e = orthonormalize(exp_so3(dx.template segment<3>(kAtt)) * nav_.C_b_e);
+  biases_.b_a -= dx.template segment<3>(kBa);
+  biases_.b_g -= dx.template segment<3>(kBg);
   if constexpr (kHasClock) {
-    clock_.bias -= dx_(state::kClkBias);
-    clock_.drift -= dx_(state::kClkDrift);
+    clock_.bias -= dx(state::kClkBias);
+    clock_.drift -= dx(state::kClkDrift);
   }
-  dx_.setZero();
+  for (double& x : dx_) x = 0.0;
   check_health(true);
 }
 

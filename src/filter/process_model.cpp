@@ -9,7 +9,6 @@
 
 #include "navmc/attitude/rotation.hpp"
 
-#include <array>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -93,99 +92,212 @@ Discretized<N> discretize(const Eigen::Matrix<double, N, N>& F,
 
 namespace {
 
-using M3 = Eigen::Matrix3d;
+constexpr unsigned lanes_from(int i) { return (0xFFu << i) & 0xFFu; }
 
-// Padded row width of the working arrays: a multiple of 8 doubles, so that every row operation
-// below is a whole number of 512-bit (or 256-bit) vectors and needs no remainder loop.
-constexpr int kW = 24;   // >= 17 columns of P / X
-constexpr int kWt = 16;  // >= 9 columns of X^T
-
-// out (3 rows, stride S) = sum_k A_k (3x3) * in_k (3 consecutive rows, stride S). One Eigen
-// expression per output row: all 3K terms are summed packet by packet in registers, so each
-// output row is written once and each input row read once per term (fusing the blocks of a row
-// measured ~35 % faster than accumulating block by block through memory). Rows are 64-byte
-// aligned maps of compile-time length S, i.e. S/8 AVX-512 packets.
-// out (3 rows, stride S) = sum_k A_k (3x3) * in_k (3 consecutive rows, stride S), the K blocks
-// of one row block of Phi fused: the 3 x S outputs stay in registers and every input packet is
-// loaded once for all three output rows. With AVX-512 this is written with intrinsics (GCC 12
-// vectorises neither the plain loops nor a many-term Eigen expression of this shape well:
-// measured 1.4-1.5x slower than block-by-block); elsewhere the portable Eigen form.
-template <int S, std::size_t NK>
-inline void block_row_sum(double* __restrict out, const std::array<const M3*, NK>& A,
-                          const std::array<const double*, NK>& in) {
+// Eight doubles: one AVX-512 register, else a plain array with the same lane semantics, so that
+// one formulation of the algorithm serves both builds (results equal up to FMA contraction).
 #if defined(__AVX512F__)
-  static_assert(S % 8 == 0);
-  constexpr int kP = S / 8;
-  __m512d acc[3][kP];
-  for (int i = 0; i < 3; ++i) {
-    for (int q = 0; q < kP; ++q) acc[i][q] = _mm512_setzero_pd();
+struct V8 {
+  __m512d v;
+};
+constexpr __mmask8 lanes_below(int n) { return static_cast<__mmask8>((1u << n) - 1u); }
+inline V8 zero8() { return {_mm512_setzero_pd()}; }
+inline V8 load8(const double* p) { return {_mm512_loadu_pd(p)}; }
+template <int n>
+inline V8 load_first(const double* p) {  // lanes >= n are zero and not read
+  return {_mm512_maskz_loadu_pd(lanes_below(n), p)};
+}
+inline V8 load_masked(unsigned lanes, const double* p) {  // lanes not set are zero, not read
+  return {_mm512_maskz_loadu_pd(static_cast<__mmask8>(lanes), p)};
+}
+inline void store8(double* p, V8 a) { _mm512_storeu_pd(p, a.v); }
+template <int n>
+inline void store_first(double* p, V8 a) {
+  _mm512_mask_storeu_pd(p, lanes_below(n), a.v);
+}
+inline V8 fma8(double s, V8 b, V8 c) { return {_mm512_fmadd_pd(_mm512_set1_pd(s), b.v, c.v)}; }
+inline V8 fma8(V8 a, V8 b, V8 c) { return {_mm512_fmadd_pd(a.v, b.v, c.v)}; }
+inline V8 mul8(V8 a, V8 b) { return {_mm512_mul_pd(a.v, b.v)}; }
+inline V8 add8(V8 a, V8 b) { return {_mm512_add_pd(a.v, b.v)}; }
+inline V8 sub8(V8 a, V8 b) { return {_mm512_sub_pd(a.v, b.v)}; }
+inline V8 mul8(double s, V8 b) { return {_mm512_mul_pd(_mm512_set1_pd(s), b.v)}; }
+inline V8 set8(double a0, double a1, double a2, double a3, double a4, double a5, double a6,
+               double a7) {
+  return {_mm512_setr_pd(a0, a1, a2, a3, a4, a5, a6, a7)};
+}
+// Lanes j >= i from a, lanes j < i from b.
+inline V8 upper_from(int i, V8 a, V8 b) {
+  return {_mm512_mask_blend_pd(static_cast<__mmask8>(0xFFu << i), b.v, a.v)};
+}
+inline V8 add_lane(V8 a, int lane, double s) {
+  return {_mm512_mask_add_pd(a.v, static_cast<__mmask8>(1u << lane), a.v, _mm512_set1_pd(s))};
+}
+// Lane 6 += s * lane 7: the clock rows (bias, drift) of a rest packet times [[1, s], [0, 1]].
+inline V8 clock_shear(V8 a, double s) {
+  const __m512d hi = _mm512_permutexvar_pd(_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 7, 7), a.v);
+  return {_mm512_mask3_fmadd_pd(hi, _mm512_set1_pd(s), a.v, 0x40)};
+}
+inline void transpose8(const V8* in, V8* out) {
+  __m512d t[8], u[8];
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm512_unpacklo_pd(in[2 * i].v, in[2 * i + 1].v);
+    t[2 * i + 1] = _mm512_unpackhi_pd(in[2 * i].v, in[2 * i + 1].v);
   }
-  for (std::size_t k = 0; k < NK; ++k) {
-    const M3& Ak = *A[k];
-    for (int c = 0; c < 3; ++c) {
-      const double* x = in[k] + c * S;
-      const __m512d b0 = _mm512_set1_pd(Ak(0, c)), b1 = _mm512_set1_pd(Ak(1, c)),
-                    b2 = _mm512_set1_pd(Ak(2, c));
-      for (int q = 0; q < kP; ++q) {
-        const __m512d xq = _mm512_load_pd(x + 8 * q);
-        acc[0][q] = _mm512_fmadd_pd(b0, xq, acc[0][q]);
-        acc[1][q] = _mm512_fmadd_pd(b1, xq, acc[1][q]);
-        acc[2][q] = _mm512_fmadd_pd(b2, xq, acc[2][q]);
-      }
-    }
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  for (int h = 0; h < 2; ++h) {
+    u[4 * h + 0] = _mm512_permutex2var_pd(t[4 * h + 0], lo, t[4 * h + 2]);
+    u[4 * h + 1] = _mm512_permutex2var_pd(t[4 * h + 1], lo, t[4 * h + 3]);
+    u[4 * h + 2] = _mm512_permutex2var_pd(t[4 * h + 0], hi, t[4 * h + 2]);
+    u[4 * h + 3] = _mm512_permutex2var_pd(t[4 * h + 1], hi, t[4 * h + 3]);
   }
-  for (int i = 0; i < 3; ++i) {
-    for (int q = 0; q < kP; ++q) _mm512_store_pd(out + i * S + 8 * q, acc[i][q]);
+  for (int i = 0; i < 4; ++i) {
+    out[i].v = _mm512_shuffle_f64x2(u[i], u[i + 4], 0x44);
+    out[i + 4].v = _mm512_shuffle_f64x2(u[i], u[i + 4], 0xEE);
   }
+}
 #else
-  using Row = Eigen::Map<Eigen::Matrix<double, 1, S>, Eigen::Aligned64>;
-  using ConstRow = Eigen::Map<const Eigen::Matrix<double, 1, S>, Eigen::Aligned64>;
-  for (int i = 0; i < 3; ++i) Row(out + i * S).setZero();
-  for (std::size_t k = 0; k < NK; ++k) {
-    const ConstRow r0(in[k]), r1(in[k] + S), r2(in[k] + 2 * S);
-    for (int i = 0; i < 3; ++i) {
-      Row(out + i * S) += (*A[k])(i, 0) * r0 + (*A[k])(i, 1) * r1 + (*A[k])(i, 2) * r2;
-    }
+struct V8 {
+  double v[8];
+};
+inline V8 zero8() { return {}; }
+inline V8 load8(const double* p) {
+  V8 r;
+  for (int j = 0; j < 8; ++j) r.v[j] = p[j];
+  return r;
+}
+template <int n>
+inline V8 load_first(const double* p) {
+  V8 r{};
+  for (int j = 0; j < n; ++j) r.v[j] = p[j];
+  return r;
+}
+inline V8 load_masked(unsigned lanes, const double* p) {
+  V8 r{};
+  for (int j = 0; j < 8; ++j) {
+    if (lanes & (1u << j)) r.v[j] = p[j];
   }
+  return r;
+}
+inline void store8(double* p, V8 a) {
+  for (int j = 0; j < 8; ++j) p[j] = a.v[j];
+}
+template <int n>
+inline void store_first(double* p, V8 a) {
+  for (int j = 0; j < n; ++j) p[j] = a.v[j];
+}
+inline V8 fma8(double s, V8 b, V8 c) {
+  for (int j = 0; j < 8; ++j) c.v[j] += s * b.v[j];
+  return c;
+}
+inline V8 fma8(V8 a, V8 b, V8 c) {
+  for (int j = 0; j < 8; ++j) c.v[j] += a.v[j] * b.v[j];
+  return c;
+}
+inline V8 mul8(V8 a, V8 b) {
+  for (int j = 0; j < 8; ++j) a.v[j] *= b.v[j];
+  return a;
+}
+inline V8 add8(V8 a, V8 b) {
+  for (int j = 0; j < 8; ++j) a.v[j] += b.v[j];
+  return a;
+}
+inline V8 sub8(V8 a, V8 b) {
+  for (int j = 0; j < 8; ++j) a.v[j] -= b.v[j];
+  return a;
+}
+inline V8 mul8(double s, V8 b) {
+  for (int j = 0; j < 8; ++j) b.v[j] *= s;
+  return b;
+}
+inline V8 set8(double a0, double a1, double a2, double a3, double a4, double a5, double a6,
+               double a7) {
+  return {{a0, a1, a2, a3, a4, a5, a6, a7}};
+}
+inline V8 upper_from(int i, V8 a, V8 b) {
+  for (int j = i; j < 8; ++j) b.v[j] = a.v[j];
+  return b;
+}
+inline V8 add_lane(V8 a, int lane, double s) {
+  a.v[lane] += s;
+  return a;
+}
+inline V8 clock_shear(V8 a, double s) {
+  a.v[6] += s * a.v[7];
+  return a;
+}
+inline void transpose8(const V8* in, V8* out) {
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 8; ++j) out[i].v[j] = in[j].v[i];
+  }
+}
 #endif
+
+// in is symmetric up to rounding (packet i lane j ~ entry (i, j)); out is exactly symmetric,
+// every pair taken from its copy with lane >= packet.
+inline void symmetrize8(const V8* in, V8* out) {
+  V8 t[8];
+  transpose8(in, t);
+  for (int i = 0; i < 8; ++i) out[i] = upper_from(i, in[i], t[i]);
 }
 
-// W = [omega x] for omega = (0, 0, w) (ECEF: the Earth turns about z) has two non-zeros, so
-// W X and X W are row / column swaps with a sign: no 3x3 product needed.
-inline M3 w_times(double w, const M3& X) {
-  M3 R;
-  R.row(0) = -w * X.row(1);
-  R.row(1) = w * X.row(0);
-  R.row(2).setZero();
-  return R;
-}
-inline M3 times_w(const M3& X, double w) {
-  M3 R;
-  R.col(0) = w * X.col(1);
-  R.col(1) = -w * X.col(0);
-  R.col(2).setZero();
-  return R;
-}
+// Scalar forms of the packet operations, so that phi_nav_times also serves single columns.
+inline double fma8(double s, double x, double acc) { return acc + s * x; }
+inline double mul8(double s, double x) { return s * x; }
+inline double sub8(double a, double b) { return a - b; }
 
-// out (9 rows, stride S) = [Phi_nn Phi_nr] * in over the 11 non-zero blocks of the navigation
-// rows of Phi: p row: pp pv pa pb; v row: vp vv va vb vg; a row: aa ag. `in` holds at least the
-// 15 rows p v a b g (stride S).
-struct NavPhi {
-  M3 pp, pv, pa, pb, vp, vv, va, vb, vg, aa, ag;
+// What Phi_n is made of. Phi_n = [I 0] + F_n T + (F^2)_n T^2/2 is applied as z + T F z +
+// T^2/2 F (F z) through the sparse blocks of F, so Phi is never formed: forming its 99 non-zero
+// entries and storing them for broadcast measured ~40 % of the call, more than the products.
+struct NavCoeffs {
+  double T, T2;            // T, T^2 / 2
+  double w, w2, mw, mw2;   // w, 2w, -w, -2w
+  double f0, f1, f2, mf0, mf1, mf2;  // f_ib_e and its negative
+  double beta_a, mbeta_g;  // beta_a, -beta_g
+  const double* G;         // gravity gradient, column-major
+  const double* C;         // C_b_e, column-major
 };
 
-template <int S>
-inline void nav_phi_times(double* out, const NavPhi& F, const double* in) {
-  constexpr int p = state::kPos, v = state::kVel, a = state::kAtt, b = state::kBa, g = state::kBg;
-  const double* ip = in + p * S;
-  const double* iv = in + v * S;
-  const double* ia = in + a * S;
-  const double* ib = in + b * S;
-  const double* ig = in + g * S;
-  block_row_sum<S, 4>(out, {&F.pp, &F.pv, &F.pa, &F.pb}, {ip, iv, ia, ib});
-  block_row_sum<S, 5>(out + 3 * S, {&F.vp, &F.vv, &F.va, &F.vb, &F.vg}, {ip, iv, ia, ib, ig});
-  block_row_sum<S, 2>(out + 6 * S, {&F.aa, &F.ag}, {ia, ig});
+// out[0..8] = Phi_n z for z = (p, v, a, b, g) (15 components, each a packet or a scalar):
+//   (F z)_v = G z_p - 2 W z_v + S z_a - C z_b,       (F z)_a = -W z_a + C z_g,
+//   (F^2 z)_v = G z_v - 2 W (F z)_v + S (F z)_a + beta_a C z_b,
+//   (F^2 z)_a = -W (F z)_a - beta_g C z_g,           (F z)_p = z_v, (F^2 z)_p = (F z)_v,
+// with W = [(0, 0, w) x] (two signed entries) and S = [f x].
+template <class Vec>
+inline void phi_nav_times(const NavCoeffs& k, const Vec* z, Vec* out) {
+  const Vec *zp = z, *zv = z + 3, *za = z + 6, *zb = z + 9, *zg = z + 12;
+  const double* G = k.G;
+  const double* C = k.C;
+  Vec Czb[3], Czg[3], fv[3], fa[3], ffv[3], ffa[3];
+  for (int r = 0; r < 3; ++r) {
+    Czb[r] = fma8(C[r + 6], zb[2], fma8(C[r + 3], zb[1], mul8(C[r], zb[0])));
+    Czg[r] = fma8(C[r + 6], zg[2], fma8(C[r + 3], zg[1], mul8(C[r], zg[0])));
+  }
+  for (int r = 0; r < 3; ++r) {
+    fv[r] = sub8(fma8(G[r + 6], zp[2], fma8(G[r + 3], zp[1], mul8(G[r], zp[0]))), Czb[r]);
+  }
+  fv[0] = fma8(k.w2, zv[1], fma8(k.mf2, za[1], fma8(k.f1, za[2], fv[0])));
+  fv[1] = fma8(k.mw2, zv[0], fma8(k.f2, za[0], fma8(k.mf0, za[2], fv[1])));
+  fv[2] = fma8(k.mf1, za[0], fma8(k.f0, za[1], fv[2]));
+  fa[0] = fma8(k.w, za[1], Czg[0]);
+  fa[1] = fma8(k.mw, za[0], Czg[1]);
+  fa[2] = Czg[2];
+  ffv[0] = fma8(k.w2, fv[1], fma8(k.mf2, fa[1], fma8(k.f1, fa[2], mul8(k.beta_a, Czb[0]))));
+  ffv[1] = fma8(k.mw2, fv[0], fma8(k.f2, fa[0], fma8(k.mf0, fa[2], mul8(k.beta_a, Czb[1]))));
+  ffv[2] = fma8(k.mf1, fa[0], fma8(k.f0, fa[1], mul8(k.beta_a, Czb[2])));
+  for (int r = 0; r < 3; ++r) {
+    ffv[r] = fma8(G[r + 6], zv[2], fma8(G[r + 3], zv[1], fma8(G[r], zv[0], ffv[r])));
+  }
+  ffa[0] = fma8(k.w, fa[1], mul8(k.mbeta_g, Czg[0]));
+  ffa[1] = fma8(k.mw, fa[0], mul8(k.mbeta_g, Czg[1]));
+  ffa[2] = mul8(k.mbeta_g, Czg[2]);
+  for (int r = 0; r < 3; ++r) {
+    out[r] = fma8(k.T2, fv[r], fma8(k.T, zv[r], zp[r]));
+    out[3 + r] = fma8(k.T2, ffv[r], fma8(k.T, fv[r], zv[r]));
+    out[6 + r] = fma8(k.T2, ffa[r], fma8(k.T, fa[r], za[r]));
+  }
 }
+
 
 }  // namespace
 
@@ -204,156 +316,212 @@ inline void nav_phi_times(double* out, const NavPhi& F, const double* in) {
 //      D_ag = -qg W C - 3 beta_g qg C, D_bb = 4 beta_a^2 qb I, D_gg = 4 beta_g^2 qg I,
 //      D_cc = [[2 sg, 0], [0, 0]].
 //   Q_d = Qc T + A T^2/2 + D T^3/6 (C C^T is kept: the mean attitude is not exactly orthogonal).
+//   omega_ie = (0, 0, w), so W M and M W are signed row / column swaps and W^2 = -w^2 diag(1,1,0).
 //
-// Evaluation order (n = navigation rows 0..8, r = rest):
-//   1. Pw = P copied into rows of width kW (zero padding), so every row operation is whole vectors;
-//   2. X = [Phi_nn Phi_nr] P (9 x N) from the 11 non-zero 3x3 blocks;
-//   3. P'_nn = Phi_n X_n^T (symmetric, so equal to X_n Phi_n^T) from X^T, again 11 block rows;
-//   4. P'_nr = X_r Phi_rr^T, P'_rr = Phi_rr P_rr Phi_rr^T element-wise (Phi_rr is diagonal but
-//      for the 2x2 clock block); Q_d added from its closed-form blocks.
+// Evaluation order (n = navigation rows 0..8, r = rest rows 9..N-1; "packet" = 8 doubles):
+//   1. the Q_d blocks from the scalar closed forms above, only the entries step 5 keeps;
+//   2. X = Phi_n P (9 x N) straight from P's storage (P symmetric: column k is row k), as
+//      z + T F z + T^2/2 F (F z) through the sparse blocks of F (phi_nav_times), Phi never formed:
+//      columns 1..8 and 9..N-1 of every row of X are one packet each, column 0 a scalar pass;
+//   3. P'_nn = X Phi_n^T = (Phi_n X^T)^T: the same operator on the columns of X (rows 0..7 as
+//      packets via two in-register 8 x 8 transposes), plus Q_nn; P'(8, 8) as a scalar;
+//   4. P'_nr = X_r Phi_rr^T + Q_nr, P'_rr = Phi_rr P_rr Phi_rr^T + Q_rr as packets (Phi_rr is
+//      diagonal but for the clock shear);
+//   5. P'_nn (rows 0..7) and P'_rr made exactly symmetric by an 8 x 8 transpose, every pair taken
+//      from one triangle; P'_rn by the same transpose of P'_nr; each column of P written as two
+//      packets and one scalar.
 template <int N>
 void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
                           const LinearizationPoint& lp, double T, Eigen::Matrix<double, N, N>& P) {
   static_assert(N == state::kNx || N == state::kNxInertial);
-  static_assert(N <= kW);
   constexpr bool kClock = (N == state::kNx);
   constexpr int p = kPos, v = kVel, a = kAtt, b = kBa, g = kBg;
-  constexpr int kNav = 9, kNavRest = 15;  // navigation rows; rows that Phi_nav touches
-  const M3 I = M3::Identity();
+  constexpr int kNav = 9, kNavRest = 15;  // navigation rows; columns that Phi_n touches
+  constexpr int kR = N - kNav;            // rest states: one packet
+  static_assert(kR <= 8 && kNav == 9);
   const Eigen::Vector3d omega_ie_e = earth.omega_ie_e();
   if (omega_ie_e.x() != 0.0 || omega_ie_e.y() != 0.0) {
     throw std::invalid_argument("propagate_covariance: the Earth rate must be along ECEF z");
   }
   const double w = omega_ie_e.z();
-  const M3 W = skew(omega_ie_e);
-  const M3& G = lp.gravity_gradient;
-  const M3 S = skew(lp.f_ib_e);
-  const M3& C = lp.C_b_e;
   const double beta_a = cfg.accel_bias.beta(), beta_g = cfg.gyro_bias.beta();
   const double T2 = 0.5 * T * T;
   const double T3 = T * T * T / 6.0;
 
-  // Phi = I + F T + F^2 T^2 / 2, non-zero blocks of the navigation rows.
-  const M3 WW = w_times(w, W);
-  const M3 WC = w_times(w, C);
-  const M3 WS = w_times(w, S);
-  const M3 SW = times_w(S, w);
-  const M3 SC = S * C;
-  NavPhi F;
-  F.pp = I + G * T2;
-  F.pv = I * T - W * (2.0 * T2);
-  F.pa = S * T2;
-  F.pb = -C * T2;
-  F.vp = G * T - w_times(w, G) * (2.0 * T2);
-  F.vv = I - W * (2.0 * T) + (G + 4.0 * WW) * T2;
-  F.va = S * T - (2.0 * WS + SW) * T2;
-  F.vb = -C * T + (2.0 * WC + beta_a * C) * T2;
-  F.vg = SC * T2;
-  F.aa = I - W * T + WW * T2;
-  F.ag = C * T - (WC + beta_g * C) * T2;
+  // The 3x3 factors as element functions evaluated where used: the Q_d entries below are a few
+  // hundred scalar operations, and intermediate 3x3 arrays (or small Eigen temporaries) made GCC
+  // mix scalar stores with 2-wide reloads that fail store forwarding (measured ~15 % of the call).
+  const Eigen::Matrix3d& G = lp.gravity_gradient;
+  const Eigen::Matrix3d& C = lp.C_b_e;
+  const Eigen::Vector3d& f = lp.f_ib_e;
+  const auto S = [&f](int r, int c) {  // [f x]
+    const int k = 3 - r - c;           // the third index for r != c
+    return r == c ? 0.0 : ((c - r + 3) % 3 == 1 ? -f(k) : f(k));
+  };
+  const auto WC = [w, &C](int r, int c) {
+    return r == 0 ? -w * C(1, c) : (r == 1 ? w * C(0, c) : 0.0);
+  };
+  const auto WS = [w, &S](int r, int c) {
+    return r == 0 ? -w * S(1, c) : (r == 1 ? w * S(0, c) : 0.0);
+  };
+  const auto SW = [w, &S](int r, int c) {
+    return c == 0 ? w * S(r, 1) : (c == 1 ? -w * S(r, 0) : 0.0);
+  };
+  const auto SC = [&S, &C](int r, int c) {
+    return S(r, 0) * C(0, c) + S(r, 1) * C(1, c) + S(r, 2) * C(2, c);
+  };
+  const auto CCt = [&C](int r, int c) {
+    return C(r, 0) * C(c, 0) + C(r, 1) * C(c, 1) + C(r, 2) * C(c, 2);
+  };
+  const double ff = f.squaredNorm();
+  const auto SSt = [&f, ff](int r, int c) {  // S S^T = |f|^2 I - f f^T
+    return (r == c ? ff : 0.0) - f(r) * f(c);
+  };
+  const auto id = [](int r, int c) { return r == c ? 1.0 : 0.0; };
+  const auto Wm = [w](int r, int c) {
+    return r == 1 && c == 0 ? w : (r == 0 && c == 1 ? -w : 0.0);
+  };
+
   const double phi_b = 1.0 - beta_a * T + beta_a * beta_a * T2;
   const double phi_g = 1.0 - beta_g * T + beta_g * beta_g * T2;
 
-  // 1. P is symmetric: its column-major storage is also P row-major.
-  alignas(64) double Pw[N * kW];
-  for (int i = 0; i < N; ++i) {
-    const double* __restrict src = P.data() + i * N;
-    double* __restrict dst = Pw + i * kW;
-    for (int j = 0; j < N; ++j) dst[j] = src[j];
-    for (int j = N; j < kW; ++j) dst[j] = 0.0;
-  }
-
-  // 2.
-  alignas(64) double X[kNav * kW];
-  nav_phi_times<kW>(X, F, Pw);
-
-  // 3. Xt = X(:, 0..14)^T, rows of width kWt.
-  alignas(64) double Xt[kNavRest * kWt] = {};
-  for (int i = 0; i < kNav; ++i) {
-    for (int k = 0; k < kNavRest; ++k) Xt[k * kWt + i] = X[i * kW + k];
-  }
-  alignas(64) double Y[kNav * kWt];
-  nav_phi_times<kWt>(Y, F, Xt);
-
-  // Process noise (Qc diagonal, isotropic per block).
+  // 1. Process noise (Qc diagonal, isotropic per block), written only where step 5 reads it:
+  // Qnn[j][i] = Q_d(i, j) for i >= j (the copies symmetrize8 keeps), Qnn[8][j] = Q_d(8, j).
   const double s = cfg.process_noise_scale;
   const double qv = s * cfg.accel_vrw_psd, qa = s * cfg.gyro_arw_psd;
   const double qb = s * cfg.accel_bias.driving_psd(), qg = s * cfg.gyro_bias.driving_psd();
-  const M3 CCt = C * C.transpose();
-
-  // Navigation-navigation block: symmetrised Y plus the upper blocks of Q_d, then mirrored.
-  Eigen::Matrix<double, kNav, kNav> Pnn;
-  for (int i = 0; i < kNav; ++i) {
-    for (int j = 0; j < kNav; ++j) Pnn(i, j) = 0.5 * (Y[i * kWt + j] + Y[j * kWt + i]);
-  }
-  const M3 Qpv = qv * T2 * I + (2.0 * qv * T3) * W;
-  const M3 Qpa = (qa * T3) * S;
-  const M3 Qva = qa * T2 * S + (qa * SW - 2.0 * qa * WS) * T3;
-  Pnn.template block<3, 3>(p, p) += (2.0 * qv * T3) * I;
-  Pnn.template block<3, 3>(v, v) +=
-      qv * T * I + (qv * (G + G.transpose()) + 2.0 * qa * S * S.transpose() + 2.0 * qb * CCt) * T3;
-  Pnn.template block<3, 3>(a, a) += qa * T * I + (2.0 * qg * T3) * CCt;
-  Pnn.template block<3, 3>(p, v) += Qpv;
-  Pnn.template block<3, 3>(v, p) += Qpv.transpose();
-  Pnn.template block<3, 3>(p, a) += Qpa;
-  Pnn.template block<3, 3>(a, p) += Qpa.transpose();
-  Pnn.template block<3, 3>(v, a) += Qva;
-  Pnn.template block<3, 3>(a, v) += Qva.transpose();
-  // The diagonal blocks gain only symmetric terms up to rounding in G + G^T, S S^T, C C^T:
-  // symmetrise them so that P stays exactly symmetric.
-  for (int i = 0; i < kNav; ++i) {
-    for (int j = i + 1; j < kNav; ++j) Pnn(j, i) = Pnn(i, j);
-  }
-  P.template topLeftCorner<kNav, kNav>() = Pnn;
-
-  // Navigation-rest blocks: X_r Phi_rr^T plus Q_vb, Q_ag, Q_pb, Q_vg.
-  Eigen::Matrix<double, kNav, N - kNav> Pnr;
-  for (int i = 0; i < kNav; ++i) {
-    const double* x = X + i * kW;
-    for (int j = b; j < g; ++j) Pnr(i, j - kNav) = phi_b * x[j];
-    for (int j = g; j < g + 3; ++j) Pnr(i, j - kNav) = phi_g * x[j];
-    if constexpr (kClock) {
-      Pnr(i, state::kClkBias - kNav) = x[state::kClkBias] + T * x[state::kClkDrift];
-      Pnr(i, state::kClkDrift - kNav) = x[state::kClkDrift];
+  alignas(64) double Qnn[kNav][8];
+  const auto put_q = [&Qnn](int i0, int j0, const auto& e) {  // block (i0, j0), i0 >= j0
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        if (i0 == j0 && c > r) continue;  // upper triangle of a diagonal block: never read
+        if (i0 + r < 8) {
+          Qnn[j0 + c][i0 + r] = e(r, c);
+        } else if (j0 + c < 8) {
+          Qnn[8][j0 + c] = e(r, c);
+        }
+      }
     }
-  }
-  Pnr.template block<3, 3>(v, 0) += -qb * T2 * C + (2.0 * qb * WC + 3.0 * beta_a * qb * C) * T3;
-  Pnr.template block<3, 3>(a, 3) += qg * T2 * C - (qg * WC + 3.0 * beta_g * qg * C) * T3;
-  Pnr.template block<3, 3>(p, 0) += -qb * T3 * C;
-  Pnr.template block<3, 3>(v, 3) += (qg * T3) * SC;
-  P.template topRightCorner<kNav, N - kNav>() = Pnr;
-  P.template bottomLeftCorner<N - kNav, kNav>() = Pnr.transpose();
+  };
+  put_q(p, p, [&](int r, int c) { return 2.0 * qv * T3 * id(r, c); });
+  put_q(v, p, [&](int r, int c) { return qv * T2 * id(r, c) + 2.0 * qv * T3 * Wm(c, r); });
+  put_q(a, p, [&](int r, int c) { return qa * T3 * S(c, r); });
+  put_q(v, v, [&](int r, int c) {
+    return qv * T * id(r, c) +
+           T3 * (qv * (G(r, c) + G(c, r)) + 2.0 * qa * SSt(r, c) + 2.0 * qb * CCt(r, c));
+  });
+  put_q(a, v, [&](int r, int c) {
+    return qa * T2 * S(c, r) + qa * T3 * (SW(c, r) - 2.0 * WS(c, r));
+  });
+  put_q(a, a, [&](int r, int c) { return qa * T * id(r, c) + 2.0 * qg * T3 * CCt(r, c); });
+  const double q88 = qa * T + 2.0 * qg * T3 * CCt(2, 2);
+  // Q_d,nr: rows 0..8, rest columns 9.. in lanes 0..; the zero blocks (p, g), (a, b) and the
+  // clock lanes are never written (masked loads in step 4).
+  alignas(64) double Qnr[kNav][8];
+  const auto put_qr = [&Qnr](int i0, int j0, const auto& e) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) Qnr[i0 + r][j0 - kNav + c] = e(r, c);
+    }
+  };
+  put_qr(p, b, [&](int r, int c) { return -qb * T3 * C(r, c); });
+  put_qr(v, b, [&](int r, int c) {
+    return -qb * T2 * C(r, c) + T3 * (2.0 * qb * WC(r, c) + 3.0 * beta_a * qb * C(r, c));
+  });
+  put_qr(v, g, [&](int r, int c) { return qg * T3 * SC(r, c); });
+  put_qr(a, g, [&](int r, int c) {
+    return qg * T2 * C(r, c) - T3 * (qg * WC(r, c) + 3.0 * beta_g * qg * C(r, c));
+  });
 
-  // Rest-rest block from the old P_rr (in Pw).
-  const auto old = [&](int i, int j) { return Pw[i * kW + j]; };
+  // 2. X = Phi_n P, with P's columns 1..8 and 9..N-1 as packets (P symmetric: column k of the
+  //    storage, at Pd + N k, is row k) and column 0 as scalars. All of P is read before any write.
+  double* const Pd = P.data();
+  const NavCoeffs nc{T, T2, w, 2.0 * w, -w, -2.0 * w,
+                     f.x(), f.y(), f.z(), -f.x(), -f.y(), -f.z(),
+                     beta_a, -beta_g, lp.gravity_gradient.data(), lp.C_b_e.data()};
+  V8 XA[kNav], XB[kNav];  // X(i, 1..8), X(i, 9..N-1)
+  {
+    V8 z[kNavRest];
+    for (int k = 0; k < kNavRest; ++k) z[k] = load8(Pd + N * k + 1);
+    phi_nav_times(nc, z, XA);
+    for (int k = 0; k < kNavRest; ++k) z[k] = load_first<kR>(Pd + N * k + kNav);
+    phi_nav_times(nc, z, XB);
+  }
+  double x0[kNav];  // X(i, 0)
+  phi_nav_times(nc, Pd, x0);
+  V8 Old[8];  // columns 9.. of P, rows 9..
+  for (int m = 0; m < 8; ++m) {
+    Old[m] = m < kR ? load_first<kR>(Pd + N * (kNav + m) + kNav) : zero8();
+  }
+
+  // 3. P'_nn = X Phi_n^T = (Phi_n X^T)^T: the same operator on the columns of X (rows 0..7 as
+  //    packets, from two in-register transposes), row 8 of X separately.
+  V8 Y[kNav];  // Y[j] lane i = P'(i, j), i = 0..7
+  {
+    V8 z[kNav + 8];
+    transpose8(XA, z + 1);
+    transpose8(XB, z + kNav);
+    z[0] = set8(x0[0], x0[1], x0[2], x0[3], x0[4], x0[5], x0[6], x0[7]);
+    phi_nav_times(nc, z, Y);
+  }
+  for (int j = 0; j < 8; ++j) Y[j] = add8(Y[j], load_masked(lanes_from(j), Qnn[j]));
+  Y[8] = add8(Y[8], load8(Qnn[8]));
+  // P'(8, 8) = sum_k X(8, k) Phi(8, k): row 8 of Phi is (0 0 1) in the a block and
+  // (T - beta_g T^2/2) C(2, :) in the g block (row 2 of W is zero).
+  alignas(64) double x8[16];
+  store8(x8, XA[8]);
+  store8(x8 + 8, XB[8]);
+  const double* Cd = lp.C_b_e.data();
+  const double y88 =
+      x8[7] + (T - beta_g * T2) * (Cd[2] * x8[11] + Cd[5] * x8[12] + Cd[8] * x8[13]) + q88;
+
+  // 4. Rest: left factor phi_vec (diagonal) then the clock shear [[1, T], [0, 1]].
+  const V8 phi_vec = set8(phi_b, phi_b, phi_b, phi_g, phi_g, phi_g, 1.0, 1.0);
+  V8 R[kNav];  // P'(i, 9..N-1)
+  for (int i = 0; i < kNav; ++i) {
+    constexpr unsigned kQnrLanes[3] = {0x07u, 0x3Fu, 0x38u};  // b; b, g; g
+    R[i] = fma8(XB[i], phi_vec, load_masked(kQnrLanes[i / 3], Qnr[i]));
+    if constexpr (kClock) R[i] = clock_shear(R[i], T);
+  }
+  V8 M[8];  // P'_rr by columns
+  for (int m = 0; m < 8; ++m) {
+    M[m] = mul8(phi_vec, Old[m]);
+    if constexpr (kClock) M[m] = clock_shear(M[m], T);
+  }
   const double qbb = qb * T - beta_a * qb * T * T + 4.0 * beta_a * beta_a * qb * T3;
   const double qgg = qg * T - beta_g * qg * T * T + 4.0 * beta_g * beta_g * qg * T3;
-  for (int i = b; i < g + 3; ++i) {
-    const double phi_i = i < g ? phi_b : phi_g;
-    for (int j = i; j < g + 3; ++j) {
-      const double phi_j = j < g ? phi_b : phi_g;
-      // Upper triangle only, mirrored: an input symmetric only to rounding leaves exactly
-      // symmetric.
-      double x = phi_i * phi_j * old(i, j);
-      if (i == j) x += i < g ? qbb : qgg;
-      P(i, j) = P(j, i) = x;
-    }
+  for (int m = 0; m < 6; ++m) {
+    M[m] = add_lane(mul8(m < 3 ? phi_b : phi_g, M[m]), m, m < 3 ? qbb : qgg);
   }
   if constexpr (kClock) {
-    constexpr int c = state::kClkBias, d = state::kClkDrift;
     const double sf = s * cfg.clock_sf, sg = s * cfg.clock_sg;
-    for (int r = b; r < c; ++r) {
-      const double phi = r < g ? phi_b : phi_g;
-      const double x0 = phi * (old(r, c) + T * old(r, d));
-      const double x1 = phi * old(r, d);
-      P(r, c) = P(c, r) = x0;
-      P(r, d) = P(d, r) = x1;
-    }
-    const double p00 = old(c, c), p01 = old(c, d), p11 = old(d, d);
-    const double q01 = p01 + T * p11;
-    P(c, c) = p00 + T * p01 + T * q01 + sf * T + 2.0 * sg * T3;
-    P(c, d) = P(d, c) = q01 + sg * T2;
-    P(d, d) = p11 + sg * T;
+    M[6] = fma8(T, M[7], M[6]);
+    // symmetrize8 keeps the copy with lane >= packet: Q(d, c) goes to M[6] lane 7 only.
+    M[6] = add_lane(add_lane(M[6], 6, sf * T + 2.0 * sg * T3), 7, sg * T2);
+    M[7] = add_lane(M[7], 7, sg * T);
+  }
+
+  // 5.
+  V8 Ys[8], Ms[8], RT[8];
+  symmetrize8(Y, Ys);
+  symmetrize8(M, Ms);
+  transpose8(R, RT);
+  alignas(64) double y8[8], r8[8];
+  store8(y8, Y[8]);
+  store8(r8, R[8]);
+  for (int j = 0; j < 8; ++j) {
+    double* col = Pd + N * j;
+    store8(col, Ys[j]);
+    col[8] = y8[j];
+    store_first<kR>(col + kNav, R[j]);
+  }
+  store8(Pd + N * 8, Y[8]);
+  Pd[N * 8 + 8] = y88;
+  store_first<kR>(Pd + N * 8 + kNav, R[8]);
+  for (int m = 0; m < kR; ++m) {
+    double* col = Pd + N * (kNav + m);
+    store8(col, RT[m]);
+    col[8] = r8[m];
+    store_first<kR>(col + kNav, Ms[m]);
   }
 }
 

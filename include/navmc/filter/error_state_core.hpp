@@ -125,7 +125,7 @@ class ErrorStateCore {
   InertialBiases biases_;
   ClockState clock_;
   Cov P_;
-  Vec dx_ = Vec::Zero();
+  alignas(64) double dx_[kS] = {};  // error-state estimate of the epoch, zero-padded
   Cov Qc_;
   double gate_threshold_;
   double P_time_;
