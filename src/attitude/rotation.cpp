@@ -32,8 +32,18 @@ Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi) {
     A = std::sin(th) / th;
     B = (1.0 - std::cos(th)) / th2;
   }
-  const Eigen::Matrix3d S = skew(phi);
-  return Eigen::Matrix3d::Identity() + A * S + B * S * S;
+  // I + A S + B S^2 entry by entry (no 3x3 product): S^2 = phi phi^T - th^2 I, its diagonal
+  // written as -(y^2 + z^2) etc. so that each diagonal entry rounds once near 1 (a stationary
+  // INS then reproduces its truth to ~1e-17 rad over 600 s, strapdown.cpp).
+  const double x = phi.x(), y = phi.y(), z = phi.z();
+  const double xx = x * x, yy = y * y, zz = z * z;
+  const double Bxy = B * x * y, Bxz = B * x * z, Byz = B * y * z;
+  const double Ax = A * x, Ay = A * y, Az = A * z;
+  Eigen::Matrix3d R;
+  R << 1.0 - B * (yy + zz), Bxy - Az, Bxz + Ay,
+       Bxy + Az, 1.0 - B * (xx + zz), Byz - Ax,
+       Bxz - Ay, Byz + Ax, 1.0 - B * (xx + yy);
+  return R;
 }
 
 Eigen::Vector3d log_so3(const Eigen::Matrix3d& C) {

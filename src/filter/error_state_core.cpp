@@ -105,8 +105,9 @@ void ErrorStateCore<Nx>::flush_covariance() {
   if (acc_steps_ == 0) return;
   LinearizationPoint lp;
   lp.r_eb_e = nav_.r_eb_e;
-  lp.C_b_e = acc_C_dt_ / acc_T_;
-  lp.f_ib_e = acc_C_dv_ / acc_T_;
+  const double inv_T = 1.0 / acc_T_;  // one division instead of twelve
+  lp.C_b_e = acc_C_dt_ * inv_T;
+  lp.f_ib_e = acc_C_dv_ * inv_T;
   lp.gravity_gradient = gravity_gradient_.at(*earth_, nav_.r_eb_e);
   // Block-structured Phi P Phi^T + Q_d (process_model.hpp); same result as
   // discretize(error_dynamics(), Qc, T) to rounding, exactly symmetric, ~10x fewer operations.
@@ -319,20 +320,26 @@ bool positive_definite(const Eigen::Matrix<double, N, N>& P) {
 template <int Nx>
 void ErrorStateCore<Nx>::check_health(bool factorize) {
   if (!health_.ok()) return;
-  // One vectorised sum instead of 289 element tests: any NaN or Inf in P makes it non-finite (a
-  // sum of finite entries overflows only for entries near 1e306, far past any divergence bound).
-  // After every propagation step only the diagonal is summed (a non-finite entry reaches it
-  // within a few steps through Phi P Phi^T); the whole P after every update, where it is also
-  // factorised. The full sum at 100 Hz cost ~5 % of a whole trajectory.
-  const double p_sum = factorize ? P_.sum() : P_.diagonal().sum();
-  if (!std::isfinite(p_sum) || !nav_.r_eb_e.allFinite() || !nav_.v_eb_e.allFinite() ||
-      !nav_.C_b_e.allFinite() || !biases_.b_a.allFinite() || !biases_.b_g.allFinite() ||
-      !std::isfinite(clock_.bias) || !std::isfinite(clock_.drift)) {
+  // The diagonal is summed (a NaN or Inf makes the sum non-finite). After a propagation step
+  // that is all: a non-finite off-diagonal entry reaches the diagonal within a few steps through
+  // Phi P Phi^T. After an update P is also factorised, and with a finite diagonal the LDL^T
+  // fails on any NaN or Inf in the (exactly symmetric) P: every lower-triangle entry (i, k)
+  // enters pivot i through the multiplier of column i at step k. Only then is the whole P
+  // scanned, to report which of the two it was.
+  const bool state_finite = nav_.r_eb_e.allFinite() && nav_.v_eb_e.allFinite() &&
+                            nav_.C_b_e.allFinite() && biases_.b_a.allFinite() &&
+                            biases_.b_g.allFinite() && std::isfinite(clock_.bias) &&
+                            std::isfinite(clock_.drift);
+  if (!state_finite || !std::isfinite(P_.diagonal().sum())) {
     set_failure(FilterStatus::kNonFinite, "non-finite state or covariance");
     return;
   }
   if (factorize && !positive_definite<Nx>(P_)) {
-    set_failure(FilterStatus::kNotPositiveDefinite, "P not positive definite (LDL^T pivot <= 0)");
+    if (!P_.allFinite()) {
+      set_failure(FilterStatus::kNonFinite, "non-finite state or covariance");
+    } else {
+      set_failure(FilterStatus::kNotPositiveDefinite, "P not positive definite (LDL^T pivot <= 0)");
+    }
     return;
   }
   const double pos_sigma = std::sqrt(P_.template block<3, 3>(kPos, kPos).trace());

@@ -57,9 +57,11 @@ LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& 
   // is ~ 1e-11 s for GPS. The map tau -> |C(w tau) r_ej_e - r_eb_e| / c contracts by
   // q <= w |r_ej_e| / c (6.5e-6 for GPS), so after a step d the error is <= q d / (1 - q): stop
   // when that is below the tolerance (one step for GPS, where the plain start needed two or three).
-  const double c = units::kSpeedOfLight;
-  double tau = ((r_ej_e - r_eb_e).norm() + omega_ie * (r_ej_e.x() * r_eb_e.y() - r_ej_e.y() * r_eb_e.x()) / c) / c;
-  const double q = std::abs(omega_ie) * r_ej_e.norm() / c;
+  // 1/c as a constant factor: three divisions fewer on the dependency chain of each satellite
+  // (tau changes by < 1 ulp, i.e. < 1e-17 s).
+  constexpr double inv_c = 1.0 / units::kSpeedOfLight;
+  double tau = ((r_ej_e - r_eb_e).norm() + omega_ie * (r_ej_e.x() * r_eb_e.y() - r_ej_e.y() * r_eb_e.x()) * inv_c) * inv_c;
+  const double q = std::abs(omega_ie) * r_ej_e.norm() * inv_c;
   // The last step evaluates the geometry at tau and yields tau_new; the geometry at tau_new is
   // that at tau moved by the rotation increment da = w (tau_new - tau) (|da| <= 1e-11 rad when the
   // test passes for GPS): C(a + da) x = C(a) x + da (y', -x', 0) with (x', y') = C(a) x, to
@@ -74,7 +76,7 @@ LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& 
     r_rot = sagnac_rotate(omega_ie * tau, r_ej_e);
     d = r_rot - r_eb_e;
     range = d.norm();
-    const double tau_new = range / c;
+    const double tau_new = range * inv_c;
     const bool done = std::abs(tau_new - tau) * q <= kLightTimeTolerance * (1.0 - q);
     tau = tau_new;
     if (done) break;
