@@ -14,7 +14,7 @@ namespace {
 // has no cancellation and no atan: for y <= 0.0075 (u >= 0.95 b, i.e. above ~ -300 km height)
 // ten terms leave < y^10 / 20 < 1e-22 relative. Below that, the closed form.
 struct QTerms {
-  double q, dq;  // q(u) (-), dq/du (1/m)
+  double qu, dq;  // q(u) u (m), dq/du (1/m)
 };
 constexpr int kQTerms = 10;
 constexpr double kQSeriesMaxY = 0.0075;
@@ -31,10 +31,9 @@ constexpr QCoefficients make_q_coefficients() {
   return c;
 }
 constexpr QCoefficients kQc = make_q_coefficients();
-QTerms q_terms(double u, double E) {
+QTerms q_terms(double u2, double u, double E) {
   const double inv_E = 1.0 / E;  // independent of u: off the dependency chain
-  const double x = E / u;
-  const double y = x * x;
+  const double y = E * E / u2;   // from u^2: no wait for the square root
   if (y <= kQSeriesMaxY) {
     // Even and odd powers as two interleaved Horner chains in y^2 (half the latency of one).
     static_assert(kQTerms % 2 == 0);
@@ -47,12 +46,13 @@ QTerms q_terms(double u, double E) {
       Qe = Qe * z + kQc.Q[k];
       Qo = Qo * z + kQc.Q[k + 1];
     }
-    // x^3 = x y and x^3 / u = y^2 / E.
-    return {x * y * (Pe + y * Po), -(z * inv_E) * (Qe + y * Qo)};
+    // q u = x^3 u P = E y P and x^3 / u = y^2 / E.
+    return {E * y * (Pe + y * Po), -(z * inv_E) * (Qe + y * Qo)};
   }
+  const double x = E / u;
   const double at = std::atan(x);
-  const double u2 = u * u, E2 = E * E;
-  return {0.5 * ((1.0 + 3.0 * u2 / E2) * at - 3.0 * u / E),
+  const double E2 = E * E;
+  return {0.5 * ((1.0 + 3.0 * u2 / E2) * at - 3.0 * u / E) * u,
           0.5 * (6.0 * u / E2 * at - (4.0 * E2 + 6.0 * u2) / (E * (u2 + E2)))};
 }
 
@@ -62,7 +62,7 @@ EarthModel::EarthModel(const EllipsoidParams& p) : p_(p) {
   b_ = p_.a * (1.0 - p_.f);
   e2_ = p_.f * (2.0 - p_.f);
   E_ = std::sqrt(p_.a * p_.a - b_ * b_);
-  q0_ = q_terms(b_, E_).q;
+  q0_ = q_terms(b_ * b_, b_, E_).qu / b_;
   const Eigen::Vector3d equator(p_.a, 0.0, 0.0);
   const Eigen::Vector3d pole(0.0, 0.0, b_);
   gamma_a_ = gravity_ecef(equator).norm();
@@ -143,38 +143,37 @@ Eigen::Vector3d EarthModel::gravity_ecef(const Eigen::Vector3d& r) const {
   // Ellipsoidal-harmonic coordinates (u, beta, lon): x = sqrt(u^2+E^2) cos(beta) cos(lon), ...,
   // z = u sin(beta). Normal potential, H&M (2-62):
   //   U = GM/E atan(E/u) + w^2 a^2 q/(2 q0) (sin^2 beta - 1/3) + w^2 (u^2 + E^2) cos^2 beta / 2.
-  // gravity = grad U = sum_i (dU/dq_i) / h_i^2 * dr/dq_i in orthogonal coordinates.
-  const double E = E_, E2 = E_ * E_;
+  // gravity = grad U = sum_i (dU/dq_i) / h_i^2 * dr/dq_i in orthogonal coordinates, with
+  // h_beta^2 = u^2 + E^2 sin^2 beta, h_u^2 = h_beta^2 / v^2, v^2 = u^2 + E^2:
+  //   g_horizontal = (dU/du / h_u^2) (u / v) cos beta - (dU/dbeta / h_beta^2) v sin beta,
+  //   g_z          = (dU/du / h_u^2) sin beta + (dU/dbeta / h_beta^2) u cos beta.
+  // With sin beta = z v / h, cos beta = u p / h, h^2 = D = z^2 v^2 + u^2 p^2 (p = horizontal
+  // distance) and D h_beta^2 = N = z^2 v^4 + u^4 p^2, everything but one common factor
+  // F = v / (h N) = sqrt(v^2 D) / (D N) is rational in (x, y, z, u):
+  //   g_x,y = F (x, y) (G0 u^2 - Kqu z^2 v^2),   g_z = F z (G0 v^2 + Kqu u^2 p^2),
+  //   G0 = D dU/du = -GM D / v^2 + (w^2 a^2 / (2 q0)) dq/du (z^2 v^2 - D / 3) + w^2 u^3 p^2,
+  //   Kqu = (w^2 a^2 q / q0 - w^2 v^2) u.
+  // Three square roots and two divisions (and one in q_terms) where the angle form needs five
+  // and seven; longitude drops out (no division by p, nothing special at the poles).
+  const double E2 = E_ * E_;
   const double w2 = p_.omega_ie * p_.omega_ie;
-  const double p = std::sqrt(r.x() * r.x() + r.y() * r.y());  // no overflow below 1e150 m
-  const double r2 = r.squaredNorm();
-  const double d = r2 - E2;
-  const double u2 = 0.5 * (d + std::sqrt(d * d + 4.0 * E2 * r.z() * r.z()));
+  const double a2 = p_.a * p_.a;
+  const double p2 = r.x() * r.x() + r.y() * r.y();
+  const double Z = r.z() * r.z();
+  const double d = p2 + Z - E2;
+  const double u2 = 0.5 * (d + std::sqrt(d * d + 4.0 * E2 * Z));
   const double u = std::sqrt(u2);
   const double v2 = u2 + E2;
-  const double v = std::sqrt(v2);  // sqrt(u^2 + E^2)
-  // beta = atan2(z v, u p): its sine and cosine directly, without the angle.
-  const double bz = r.z() * v, bp = u * p;
-  const double hb = std::sqrt(bz * bz + bp * bp);
-  const double sb = hb > 0.0 ? bz / hb : 0.0;
-  const double cb = hb > 0.0 ? bp / hb : 1.0;
-  const double cos_lon = (p > 0.0) ? r.x() / p : 1.0;
-  const double sin_lon = (p > 0.0) ? r.y() / p : 0.0;
-
-  const double a2 = p_.a * p_.a;
-  const QTerms qt = q_terms(u, E);
-  const double q = qt.q, dq = qt.dq;
-  const double sb2 = sb * sb;
-  const double dU_du = -p_.GM / v2 + 0.5 * w2 * a2 * dq / q0_ * (sb2 - 1.0 / 3.0) + w2 * u * cb * cb;
-  const double dU_dbeta = (w2 * a2 * q / q0_ - w2 * v2) * sb * cb;
-
-  // dU_du / h_u^2 dr/du + dU_dbeta / h_beta^2 dr/dbeta with h_beta^2 = u^2 + E^2 sin^2 beta and
-  // h_u^2 = h_beta^2 / v^2.
-  const double inv_hb2 = 1.0 / (u2 + E2 * sb2);
-  const double ku = dU_du * v2 * inv_hb2;   // dU_du / h_u^2
-  const double kb = dU_dbeta * inv_hb2;     // dU_dbeta / h_beta^2
-  const double horiz = ku * u / v * cb - kb * v * sb;
-  return Eigen::Vector3d(horiz * cos_lon, horiz * sin_lon, ku * sb + kb * u * cb);
+  const QTerms qt = q_terms(u2, u, E_);
+  const double D = Z * v2 + u2 * p2;
+  const double N = Z * v2 * v2 + u2 * u2 * p2;
+  const double k1 = 0.5 * w2 * a2 / q0_;
+  const double G0 = -p_.GM * D / v2 + k1 * qt.dq * (Z * v2 - D / 3.0) + w2 * u * u2 * p2;
+  const double Kqu = 2.0 * k1 * qt.qu - w2 * v2 * u;
+  const double F = std::sqrt(v2 * D) / (D * N);
+  const double Th = F * (G0 * u2 - Kqu * Z * v2);
+  const double Tz = F * (G0 * v2 + Kqu * u2 * p2);
+  return Eigen::Vector3d(Th * r.x(), Th * r.y(), Tz * r.z());
 }
 
 double EarthModel::gravity_on_surface(double lat) const {
