@@ -8,6 +8,8 @@
 #include <GeographicLib/NormalGravity.hpp>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <vector>
 
@@ -116,6 +118,26 @@ TEST(EarthModel, GravityMatchesGeographicLibNormalGravity) {
   }
   EXPECT_LT(worst, 1e-6) << "issue tolerance";
   EXPECT_LT(worst, 1e-9) << "closed form is exact; only rounding remains";
+}
+
+TEST(EarthModel, GravityMatchesGeographicLibFarFromTheFlightRange) {
+  // Both evaluations of q(u) (series above u ~ 0.95 b, closed form below, i.e. around -300 km
+  // height) and high altitudes up to GPS orbit, at every latitude band. Relative bound: rounding
+  // (~1e-15) times the conditioning of the closed form (~1e4 at -1000 km).
+  const auto& earth = EarthModel::wgs84();
+  const GeographicLib::NormalGravity& ref = GeographicLib::NormalGravity::WGS84();
+  double worst = 0.0;
+  for (double lat : {-90.0, -67.0, -20.0, 0.0, 33.0, 75.0, 90.0}) {
+    for (double h : {-1000e3, -400e3, -320e3, -280e3, -200e3, 500e3, 2e6, 2.02e7}) {
+      const Eigen::Vector3d r = earth.geodetic_to_ecef({lat * kDeg, 25.0 * kDeg, h});
+      double gx, gy, gz;
+      ref.U(r.x(), r.y(), r.z(), gx, gy, gz);
+      const Eigen::Vector3d g(gx, gy, gz);
+      worst = std::max(worst, (earth.gravity_ecef(r) - g).norm() / g.norm());
+    }
+  }
+  std::printf("gravity vs GeographicLib, -1000 km ... 20200 km: worst relative %.2e\n", worst);
+  EXPECT_LT(worst, 1e-11);
 }
 
 TEST(EarthModel, SurfaceGravityIsSomigliana) {
