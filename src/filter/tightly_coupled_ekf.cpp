@@ -66,16 +66,14 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
       throw std::invalid_argument("SatelliteObservation sigma_pseudorange(_rate) must be > 0");
     }
   }
-  // Predictions first, a block of satellites at a time: they are independent of each other and
-  // of the updates, so their square roots and divisions overlap instead of each waiting behind
-  // the chain of dependent scalar updates (the block bounds the stack, any epoch size works).
-  constexpr std::size_t kBlock = 16;
+  // Predictions first, a block of satellites at a time (tc_measurement_model.hpp): independent
+  // of each other and of the updates (the block bounds the stack, any epoch size works).
+  constexpr std::size_t kBlock = kPredictionBlock;
   SatellitePrediction pred[kBlock];
   for (std::size_t first = 0; first < epoch.sats.size(); first += kBlock) {
     const std::size_t n = std::min(kBlock, epoch.sats.size() - first);
-    for (std::size_t i = 0; i < n; ++i) {
-      pred[i] = predict_satellite(epoch.sats[first + i], nav_prior, clock_prior);
-    }
+    predict_satellites(epoch.sats.data() + first, static_cast<int>(n), nav_prior, clock_prior,
+                       pred);
     for (std::size_t i = 0; i < n; ++i) {
       const SatelliteObservation& sat = epoch.sats[first + i];
       const SatellitePrediction& p = pred[i];

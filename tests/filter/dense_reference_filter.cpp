@@ -7,6 +7,8 @@
 
 #include "dense_reference_filter.hpp"
 
+#include "navmc/filter/tc_measurement_model.hpp"
+
 #include "navmc/attitude/rotation.hpp"
 #include "navmc/gnss/geometry.hpp"
 #include "navmc/ins/strapdown.hpp"
@@ -106,7 +108,13 @@ DenseMeasurements dense_tc_measurements(const FilterConfig& cfg, const GnssEpoch
   int row = 0;
   for (const SatelliteObservation& s : epoch.sats) {
     const LineOfSight los = line_of_sight(s.r_ej_e, s.v_ej_e, nav.r_eb_e, nav.v_eb_e);
-    out.z(row) = los.range + clock.bias - s.pseudorange;
+    // The predicted values (not H) are taken from the production predict_satellite(): an
+    // innovation is the difference of two ~2e7 m numbers, so two independent evaluations of
+    // the same range differ by its rounding (~4e-9 m), which alone is ~1e-9 of a 1 m innovation
+    // and would hide the algebra this comparison is about. The prediction is pinned against
+    // line_of_sight() to rounding in tc_measurement_model_test.
+    const SatellitePrediction pred = predict_satellite(s, nav, clock);
+    out.z(row) = pred.pseudorange - s.pseudorange;
     out.H.block(row, 0, 1, 3) = -los.u_bj_e.transpose();
     out.H(row, 15) = 1.0;
     out.R(row) = s.sigma_pseudorange * s.sigma_pseudorange * cfg.pseudorange_variance_scale;
@@ -119,7 +127,7 @@ DenseMeasurements dense_tc_measurements(const FilterConfig& cfg, const GnssEpoch
       const Eigen::Vector3d rel = Cs * (s.v_ej_e + W * s.r_ej_e) - (nav.v_eb_e + W * nav.r_eb_e);
       const Eigen::Matrix3d P_perp =
           Eigen::Matrix3d::Identity() - los.u_bj_e * los.u_bj_e.transpose();
-      out.z(row) = los.range_rate + clock.drift - s.pseudorange_rate;
+      out.z(row) = pred.pseudorange_rate - s.pseudorange_rate;
       out.H.block(row, 0, 1, 3) =
           -(rel.transpose() * P_perp) / los.range - los.u_bj_e.transpose() * W;
       out.H.block(row, 3, 1, 3) = -los.u_bj_e.transpose();

@@ -10,17 +10,74 @@
 
 #include "navmc/filter/tc_measurement_model.hpp"
 
+#include "navmc/gnss/geometry.hpp"
+
 #include "filter_test_util.hpp"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 namespace navmc::filter {
 namespace {
 
 using state::kNx;
 using state::StateVec;
+
+TEST(TcMeasurementModel, BlockPredictionEqualsSingle) {
+  // predict_satellites() solves the light time across a block; it must reproduce
+  // predict_satellite() bitwise for every block size (unused lanes must not leak in), and both
+  // must agree with the scalar geometry of line_of_sight() to rounding.
+  const ClockState c{3000.0, 40.0};
+  double worst_rho = 0.0, worst_rate = 0.0, worst_H = 0.0;
+  for (const double dlat : {0.0, 0.7, -1.1}) {
+    NavState nav = test::nominal_nav();
+    nav.r_eb_e = Eigen::AngleAxisd(dlat, Eigen::Vector3d::UnitY()) * nav.r_eb_e;
+    nav.v_eb_e = Eigen::Vector3d(120.0, -35.0, 8.0);
+    const GnssEpoch ep = test::make_epoch(nav, c, 12, 0, false);
+    for (int n : {1, 5, static_cast<int>(ep.sats.size())}) {
+      SatellitePrediction block[kPredictionBlock];
+      predict_satellites(ep.sats.data(), n, nav, c, block);
+      for (int i = 0; i < n; ++i) {
+        const SatellitePrediction one = predict_satellite(ep.sats[static_cast<std::size_t>(i)], nav, c);
+        worst_rho = std::max(worst_rho, std::abs(block[i].pseudorange - one.pseudorange));
+        worst_rate = std::max(worst_rate, std::abs(block[i].pseudorange_rate - one.pseudorange_rate));
+        worst_H = std::max(worst_H, (block[i].H_pseudorange - one.H_pseudorange).cwiseAbs().maxCoeff());
+        worst_H = std::max(worst_H, (block[i].H_pseudorange_rate - one.H_pseudorange_rate).cwiseAbs().maxCoeff());
+      }
+    }
+  }
+  EXPECT_EQ(worst_rho, 0.0);
+  EXPECT_EQ(worst_rate, 0.0);
+  EXPECT_EQ(worst_H, 0.0);
+  // Against the scalar line_of_sight() geometry: rounding of 2e7 m ranges (ulp 4e-9 m) and of
+  // unit-vector entries (1e-16).
+  double los_range = 0.0, los_rate = 0.0, los_u = 0.0;
+  const NavState nav = test::nominal_nav();
+  const GnssEpoch ep = test::make_epoch(nav, c, 12, 0, false);
+  for (const SatelliteObservation& sat : ep.sats) {
+    const SatellitePrediction p = predict_satellite(sat, nav, c);
+    const LineOfSight los = line_of_sight(sat.r_ej_e, sat.v_ej_e, nav.r_eb_e, nav.v_eb_e);
+    los_range = std::max(los_range, std::abs(p.pseudorange - c.bias - los.range));
+    los_rate = std::max(los_rate, std::abs(p.pseudorange_rate - c.drift - los.range_rate));
+    los_u = std::max(los_u, (p.H_pseudorange.segment<3>(state::kPos).transpose() + los.u_bj_e)
+                                .cwiseAbs()
+                                .maxCoeff());
+  }
+  std::printf("block vs line_of_sight: range %.2e m, rate %.2e m/s, u %.2e\n", los_range, los_rate,
+              los_u);
+  EXPECT_LT(los_range, 3e-8);
+  EXPECT_LT(los_rate, 1e-10);
+  EXPECT_LT(los_u, 1e-15);
+  SatellitePrediction sink[kPredictionBlock];
+  std::vector<SatelliteObservation> many(kPredictionBlock + 1);
+  EXPECT_THROW(predict_satellites(many.data(), kPredictionBlock + 1, test::nominal_nav(), c, sink),
+               std::invalid_argument);
+}
 
 TEST(TcMeasurementModel, RowsMatchNumericalJacobian) {
   const NavState nav = test::nominal_nav();

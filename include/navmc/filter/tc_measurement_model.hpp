@@ -38,4 +38,19 @@ struct SatellitePrediction {
 SatellitePrediction predict_satellite(const SatelliteObservation& sat, const NavState& nav,
                                       const ClockState& clock);
 
+/// Satellites predict_satellites() handles in one call.
+inline constexpr int kPredictionBlock = 16;
+
+/// predict_satellite() for n <= kPredictionBlock satellites at once (bitwise the same results:
+/// predict_satellite() is this with n = 1): each stage of the light-time solution of
+/// line_of_sight() runs across all satellites, so their square roots and divisions overlap
+/// instead of forming one long dependency chain per satellite. A satellite whose light time has
+/// not converged after one step (not seen for GNSS geometry) falls back to the scalar form on
+/// line_of_sight().
+/// @param[in]  sats   n observations
+/// @param[in]  n      0 <= n <= kPredictionBlock (else std::invalid_argument)
+/// @param[out] out    n predictions
+void predict_satellites(const SatelliteObservation* sats, int n, const NavState& nav,
+                        const ClockState& clock, SatellitePrediction* out);
+
 }  // namespace navmc::filter
