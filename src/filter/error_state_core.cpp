@@ -14,6 +14,7 @@
 #include <Eigen/Cholesky>
 #include <boost/math/distributions/chi_squared.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -293,24 +294,46 @@ namespace {
 // update is a fixed number of full-width vector operations instead of a loop with a variable
 // trip count (measured ~3x faster than the triangular loops for N = 17). Same criterion as
 // Eigen::LLT: fails on a pivot <= 0 or NaN.
+// One elimination step at pivot k: rows <= k are never read again, so the column updates start
+// at the packet holding row k + 1 (Q0, a constant per block of eight pivots).
+template <int N, int kS, int Q0>
+inline bool ldlt_pivots(double* A, int k_begin, int k_end) {
+  constexpr int kP = kS / 8;
+  for (int k = k_begin; k < k_end; ++k) {
+    const double* ck = A + k * kS;
+    const double d = ck[k];
+    if (!(d > 0.0)) return false;
+    const double inv = 1.0 / d;
+    const Pack* pk = packs(ck);
+    for (int j = k + 1; j < N; ++j) {
+      Pack* cj = packs(A + j * kS);
+      const double f = ck[j] * inv;
+      for (int q = Q0; q < kP; ++q) cj[q] -= f * pk[q];
+    }
+  }
+  return true;
+}
+
 template <int N>
 bool positive_definite(const Eigen::Matrix<double, N, N>& P) {
   constexpr int kS = (N + 7) / 8 * 8;  // padded column length
+  static_assert(kS <= 24, "pivot blocks below cover up to 24 states");
   alignas(64) double A[N * kS];
   for (int j = 0; j < N; ++j) {
     for (int i = 0; i < N; ++i) A[j * kS + i] = P.data()[j * N + i];
     for (int i = N; i < kS; ++i) A[j * kS + i] = 0.0;
   }
-  for (int k = 0; k < N; ++k) {
-    const double* __restrict ck = A + k * kS;
-    const double d = ck[k];
-    if (!(d > 0.0)) return false;
-    const double inv = 1.0 / d;
-    for (int j = k + 1; j < N; ++j) {
-      double* __restrict cj = A + j * kS;
-      const double f = ck[j] * inv;
-      for (int i = 0; i < kS; ++i) cj[i] -= f * ck[i];
-    }
+  // Pivots 0..6 update rows from 1 (packet 0), 7..14 from 8 (packet 1), 15.. from 16 (packet 2).
+  if (!ldlt_pivots<N, kS, 0>(A, 0, std::min(N, 7))) return false;
+  if constexpr (kS >= 16) {
+    if (!ldlt_pivots<N, kS, 1>(A, 7, std::min(N, 15))) return false;
+  }
+  if constexpr (kS >= 24) {
+    if (!ldlt_pivots<N, kS, 2>(A, 15, N)) return false;
+  }
+  if constexpr (kS < 24) {
+    // kS = 16: pivots 15.. (if any) are covered by the packet-1 block above.
+    if (N > 15 && !ldlt_pivots<N, kS, 1>(A, 15, N)) return false;
   }
   return true;
 }
@@ -326,11 +349,12 @@ void ErrorStateCore<Nx>::check_health(bool factorize) {
   // fails on any NaN or Inf in the (exactly symmetric) P: every lower-triangle entry (i, k)
   // enters pivot i through the multiplier of column i at step k. Only then is the whole P
   // scanned, to report which of the two it was.
-  const bool state_finite = nav_.r_eb_e.allFinite() && nav_.v_eb_e.allFinite() &&
-                            nav_.C_b_e.allFinite() && biases_.b_a.allFinite() &&
-                            biases_.b_g.allFinite() && std::isfinite(clock_.bias) &&
-                            std::isfinite(clock_.drift);
-  if (!state_finite || !std::isfinite(P_.diagonal().sum())) {
+  // The nominal state goes into the same sum: ~40 numbers below 1e8, so only a NaN or Inf makes
+  // it non-finite.
+  const double sum = P_.diagonal().sum() + nav_.r_eb_e.sum() + nav_.v_eb_e.sum() +
+                     nav_.C_b_e.sum() + biases_.b_a.sum() + biases_.b_g.sum() + clock_.bias +
+                     clock_.drift;
+  if (!std::isfinite(sum)) {
     set_failure(FilterStatus::kNonFinite, "non-finite state or covariance");
     return;
   }
