@@ -94,6 +94,18 @@ void ErrorStateCore<Nx>::propagate(const ImuIncrement& measured) {
   if constexpr (kHasClock) clock_.bias += clock_.drift * dt;
 
   const Eigen::Matrix3d C_mid = 0.5 * (C_prev + nav_.C_b_e);
+  if (acc_steps_ == 0 && cfg_.covariance_interval_steps == 1) {
+    // P at the IMU rate: the step's own means, no accumulators.
+    LinearizationPoint lp;
+    lp.r_eb_e = nav_.r_eb_e;
+    lp.C_b_e = C_mid;
+    lp.f_ib_e = C_mid * (corrected.dv_ib_b * (1.0 / dt));
+    lp.gravity_gradient = gravity_gradient_.at(*earth_, nav_.r_eb_e);
+    propagate_covariance<Nx>(cfg_, *earth_, lp, dt, P_);
+    P_time_ = nav_.t;
+    check_health(false);
+    return;
+  }
   acc_C_dv_ += C_mid * corrected.dv_ib_b;
   acc_C_dt_ += C_mid * dt;
   acc_T_ += dt;
