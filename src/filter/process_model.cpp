@@ -92,7 +92,23 @@ Discretized<N> discretize(const Eigen::Matrix<double, N, N>& F,
 
 namespace {
 
-constexpr unsigned lanes_from(int i) { return (0xFFu << i) & 0xFFu; }
+// A signed lane selection from two packets: lane j of the result is +-lane |l[j]| - 1 of
+// (lo, hi) (1..8: lo, 9..16: hi), negated for l[j] < 0, zero for l[j] == 0. Lets the Q_d
+// packets be assembled from a few packets of products without scalar stores.
+struct Pick {
+  int l[8];
+  constexpr long long src(int j) const { return l[j] == 0 ? 0 : (l[j] < 0 ? -l[j] : l[j]) - 1; }
+  constexpr unsigned keep() const {
+    unsigned m = 0;
+    for (int j = 0; j < 8; ++j) m |= (l[j] != 0 ? 1u : 0u) << j;
+    return m;
+  }
+  constexpr unsigned neg() const {
+    unsigned m = 0;
+    for (int j = 0; j < 8; ++j) m |= (l[j] < 0 ? 1u : 0u) << j;
+    return m;
+  }
+};
 
 // Eight doubles: one AVX-512 register, else a plain array with the same lane semantics, so that
 // one formulation of the algorithm serves both builds (results equal up to FMA contraction).
@@ -106,9 +122,6 @@ inline V8 load8(const double* p) { return {_mm512_loadu_pd(p)}; }
 template <int n>
 inline V8 load_first(const double* p) {  // lanes >= n are zero and not read
   return {_mm512_maskz_loadu_pd(lanes_below(n), p)};
-}
-inline V8 load_masked(unsigned lanes, const double* p) {  // lanes not set are zero, not read
-  return {_mm512_maskz_loadu_pd(static_cast<__mmask8>(lanes), p)};
 }
 inline void store8(double* p, V8 a) { _mm512_storeu_pd(p, a.v); }
 template <int n>
@@ -136,6 +149,22 @@ inline V8 add_lane(V8 a, int lane, double s) {
 inline V8 clock_shear(V8 a, double s) {
   const __m512d hi = _mm512_permutexvar_pd(_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 7, 7), a.v);
   return {_mm512_mask3_fmadd_pd(hi, _mm512_set1_pd(s), a.v, 0x40)};
+}
+inline V8 bcast(double s) { return {_mm512_set1_pd(s)}; }
+// Lanes set in `lanes` from a, the others from b.
+inline V8 select(unsigned lanes, V8 a, V8 b) {
+  return {_mm512_mask_blend_pd(static_cast<__mmask8>(lanes), b.v, a.v)};
+}
+template <Pick p>
+inline V8 spick(V8 lo, V8 hi) {
+  constexpr unsigned keep = p.keep(), neg = p.neg();
+  const __m512i idx = _mm512_setr_epi64(p.src(0), p.src(1), p.src(2), p.src(3), p.src(4),
+                                        p.src(5), p.src(6), p.src(7));
+  __m512d r = _mm512_maskz_permutex2var_pd(static_cast<__mmask8>(keep), lo.v, idx, hi.v);
+  if constexpr (neg != 0) {
+    r = _mm512_mask_sub_pd(r, static_cast<__mmask8>(neg), _mm512_setzero_pd(), r);
+  }
+  return {r};
 }
 inline void transpose8(const V8* in, V8* out) {
   __m512d t[8], u[8];
@@ -170,13 +199,6 @@ template <int n>
 inline V8 load_first(const double* p) {
   V8 r{};
   for (int j = 0; j < n; ++j) r.v[j] = p[j];
-  return r;
-}
-inline V8 load_masked(unsigned lanes, const double* p) {
-  V8 r{};
-  for (int j = 0; j < 8; ++j) {
-    if (lanes & (1u << j)) r.v[j] = p[j];
-  }
   return r;
 }
 inline void store8(double* p, V8 a) {
@@ -225,6 +247,24 @@ inline V8 add_lane(V8 a, int lane, double s) {
 inline V8 clock_shear(V8 a, double s) {
   a.v[6] += s * a.v[7];
   return a;
+}
+inline V8 bcast(double s) { return {{s, s, s, s, s, s, s, s}}; }
+inline V8 select(unsigned lanes, V8 a, V8 b) {
+  for (int j = 0; j < 8; ++j) {
+    if (lanes & (1u << j)) b.v[j] = a.v[j];
+  }
+  return b;
+}
+template <Pick p>
+inline V8 spick(V8 lo, V8 hi) {
+  V8 r{};
+  for (int j = 0; j < 8; ++j) {
+    const int k = p.l[j] < 0 ? -p.l[j] : p.l[j];
+    if (k == 0) continue;
+    const double x = k <= 8 ? lo.v[k - 1] : hi.v[k - 9];
+    r.v[j] = p.l[j] < 0 ? -x : x;
+  }
+  return r;
 }
 inline void transpose8(const V8* in, V8* out) {
   for (int i = 0; i < 8; ++i) {
@@ -319,12 +359,16 @@ inline void phi_nav_times(const NavCoeffs& k, const Vec* z, Vec* out) {
 //   omega_ie = (0, 0, w), so W M and M W are signed row / column swaps and W^2 = -w^2 diag(1,1,0).
 //
 // Evaluation order (n = navigation rows 0..8, r = rest rows 9..N-1; "packet" = 8 doubles):
-//   1. the Q_d blocks from the scalar closed forms above, only the entries step 5 keeps;
+//   1. the Q_d blocks from the closed forms above as packets (QN: columns of Q_nn over rows
+//      0..7, QR: rows of Q_nr over the rest columns), each a lane selection (spick) of a few
+//      product packets or a short sum of packet products; no scalar stores;
 //   2. X = Phi_n P (9 x N) straight from P's storage (P symmetric: column k is row k), as
 //      z + T F z + T^2/2 F (F z) through the sparse blocks of F (phi_nav_times), Phi never formed:
-//      columns 1..8 and 9..N-1 of every row of X are one packet each, column 0 a scalar pass;
+//      columns 0..7 and 9..N-1 of every row of X are one packet each, column 8 a scalar pass.
+//      These are the packets step 5 stores (rows 0..7, row 8 a scalar, rows 9..), so the loads
+//      of the next call forward from single stores;
 //   3. P'_nn = X Phi_n^T = (Phi_n X^T)^T: the same operator on the columns of X (rows 0..7 as
-//      packets via two in-register 8 x 8 transposes), plus Q_nn; P'(8, 8) as a scalar;
+//      packets via two in-register 8 x 8 transposes), plus QN; P'(8, 8) as a scalar;
 //   4. P'_nr = X_r Phi_rr^T + Q_nr, P'_rr = Phi_rr P_rr Phi_rr^T + Q_rr as packets (Phi_rr is
 //      diagonal but for the clock shear);
 //   5. P'_nn (rows 0..7) and P'_rr made exactly symmetric by an 8 x 8 transpose, every pair taken
@@ -335,7 +379,6 @@ void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
                           const LinearizationPoint& lp, double T, Eigen::Matrix<double, N, N>& P) {
   static_assert(N == state::kNx || N == state::kNxInertial);
   constexpr bool kClock = (N == state::kNx);
-  constexpr int p = kPos, v = kVel, a = kAtt, b = kBa, g = kBg;
   constexpr int kNav = 9, kNavRest = 15;  // navigation rows; columns that Phi_n touches
   constexpr int kR = N - kNav;            // rest states: one packet
   static_assert(kR <= 8 && kNav == 9);
@@ -348,106 +391,120 @@ void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
   const double T2 = 0.5 * T * T;
   const double T3 = T * T * T / 6.0;
 
-  // The 3x3 factors as element functions evaluated where used: the Q_d entries below are a few
-  // hundred scalar operations, and intermediate 3x3 arrays (or small Eigen temporaries) made GCC
-  // mix scalar stores with 2-wide reloads that fail store forwarding (measured ~15 % of the call).
   const Eigen::Matrix3d& G = lp.gravity_gradient;
   const Eigen::Matrix3d& C = lp.C_b_e;
   const Eigen::Vector3d& f = lp.f_ib_e;
-  const auto S = [&f](int r, int c) {  // [f x]
-    const int k = 3 - r - c;           // the third index for r != c
-    return r == c ? 0.0 : ((c - r + 3) % 3 == 1 ? -f(k) : f(k));
-  };
-  const auto WC = [w, &C](int r, int c) {
-    return r == 0 ? -w * C(1, c) : (r == 1 ? w * C(0, c) : 0.0);
-  };
-  const auto WS = [w, &S](int r, int c) {
-    return r == 0 ? -w * S(1, c) : (r == 1 ? w * S(0, c) : 0.0);
-  };
-  const auto SW = [w, &S](int r, int c) {
-    return c == 0 ? w * S(r, 1) : (c == 1 ? -w * S(r, 0) : 0.0);
-  };
-  const auto SC = [&S, &C](int r, int c) {
-    return S(r, 0) * C(0, c) + S(r, 1) * C(1, c) + S(r, 2) * C(2, c);
-  };
-  const auto CCt = [&C](int r, int c) {
-    return C(r, 0) * C(c, 0) + C(r, 1) * C(c, 1) + C(r, 2) * C(c, 2);
-  };
-  const double ff = f.squaredNorm();
-  const auto SSt = [&f, ff](int r, int c) {  // S S^T = |f|^2 I - f f^T
-    return (r == c ? ff : 0.0) - f(r) * f(c);
-  };
-  const auto id = [](int r, int c) { return r == c ? 1.0 : 0.0; };
-  const auto Wm = [w](int r, int c) {
-    return r == 1 && c == 0 ? w : (r == 0 && c == 1 ? -w : 0.0);
-  };
-
+  const double* const Gd = G.data();  // column-major: entry (r, k) at r + 3 k
+  const double* const Cd = C.data();
+  const double* const fd = f.data();
   const double phi_b = 1.0 - beta_a * T + beta_a * beta_a * T2;
   const double phi_g = 1.0 - beta_g * T + beta_g * beta_g * T2;
 
-  // 1. Process noise (Qc diagonal, isotropic per block), written only where step 5 reads it:
-  // Qnn[j][i] = Q_d(i, j) for i >= j (the copies symmetrize8 keeps), Qnn[8][j] = Q_d(8, j).
+  // 1. Process noise (Qc diagonal, isotropic per block) as packets, from the closed forms of the
+  //    derivation: QN[j] lane i = Q_d(i, j) for the lanes i >= j that step 5 keeps (all lanes of
+  //    QN[8]), QR[i] lane m = Q_d(i, 9 + m). Every entry is a lane selection of a few product
+  //    packets (spick) or a short sum of packet products; scalar entries written to arrays and
+  //    reloaded as packets cost ~25 % of the call (in-order scalar arithmetic and stores).
   const double s = cfg.process_noise_scale;
   const double qv = s * cfg.accel_vrw_psd, qa = s * cfg.gyro_arw_psd;
   const double qb = s * cfg.accel_bias.driving_psd(), qg = s * cfg.gyro_bias.driving_psd();
-  alignas(64) double Qnn[kNav][8];
-  const auto put_q = [&Qnn](int i0, int j0, const auto& e) {  // block (i0, j0), i0 >= j0
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        if (i0 == j0 && c > r) continue;  // upper triangle of a diagonal block: never read
-        if (i0 + r < 8) {
-          Qnn[j0 + c][i0 + r] = e(r, c);
-        } else if (j0 + c < 8) {
-          Qnn[8][j0 + c] = e(r, c);
-        }
-      }
+  const double t3v = qv * T3, t2a = qa * T2, t3a = qa * T3;
+  const V8 Clo = load8(Cd), Chi = load_first<1>(Cd + 8);
+  const V8 Glo = load8(Gd), Ghi = load_first<1>(Gd + 8);
+  const V8 fv = load_first<3>(fd);
+  // Tables (1-based lanes for spick): TA = (u, y) with u = qa T^2/2 f, y = qa T^3/6 w f;
+  // TB = (a, s, d, e) with a = qa T^3/6 f, s = 2 qv T^3/6 w, d = 2 qv T^3/6, e = qv T^2/2.
+  const V8 TA = mul8(spick<Pick{{1, 2, 3, 1, 2, 3, 0, 0}}>(fv, fv),
+                     select(0x07u, bcast(t2a), bcast(t3a * w)));
+  const V8 TB = set8(t3a * fd[0], t3a * fd[1], t3a * fd[2], 2.0 * t3v * w, 2.0 * t3v, qv * T2,
+                     0.0, 0.0);
+  V8 QN[kNav];
+  // (p, p) = 2 qv T^3/6 I, (v, p) = qv T^2/2 I - 2 qv T^3/6 W, (a, p) = -qa T^3/6 S.
+  QN[0] = spick<Pick{{13, 0, 0, 14, -12, 0, 0, -11}}>(TA, TB);
+  QN[1] = spick<Pick{{0, 13, 0, 12, 14, 0, 11, 0}}>(TA, TB);
+  QN[2] = spick<Pick{{0, 0, 13, 0, 0, 14, -10, 9}}>(TA, TB);
+  // U_c lanes 3..5 = 2 qb T^3/6 (C C^T)(:, c), lanes 6, 7 = 2 qg T^3/6 (C C^T)(0..1, c).
+  V8 U[3];
+  {
+    const V8 cc = select(0xC0u, bcast(2.0 * qg * T3), bcast(2.0 * qb * T3));
+    const V8 K0 = mul8(cc, spick<Pick{{0, 0, 0, 1, 2, 3, 1, 2}}>(Clo, Chi));
+    const V8 K1 = mul8(cc, spick<Pick{{0, 0, 0, 4, 5, 6, 4, 5}}>(Clo, Chi));
+    const V8 K2 = mul8(cc, spick<Pick{{0, 0, 0, 7, 8, 9, 7, 8}}>(Clo, Chi));
+    for (int c = 0; c < 3; ++c) U[c] = fma8(Cd[c + 6], K2, fma8(Cd[c + 3], K1, mul8(Cd[c], K0)));
+  }
+  // (v, v) = qv T I + qv T^3/6 (G + G^T) + 2 qa T^3/6 (|f|^2 I - f f^T) + 2 qb T^3/6 C C^T;
+  // (a, v) = (v, a)^T with (v, a) = qa T^2/2 S + qa T^3/6 (S W - 2 W S), written out in TA.
+  {
+    const V8 Gs_lo = add8(Glo, spick<Pick{{1, 4, 7, 2, 5, 8, 3, 6}}>(Glo, Ghi));  // G + G^T
+    const V8 Gs_hi = add8(Ghi, Ghi);
+    const V8 Gs[3] = {spick<Pick{{0, 0, 0, 1, 2, 3, 0, 0}}>(Gs_lo, Gs_hi),
+                      spick<Pick{{0, 0, 0, 4, 5, 6, 0, 0}}>(Gs_lo, Gs_hi),
+                      spick<Pick{{0, 0, 0, 7, 8, 9, 0, 0}}>(Gs_lo, Gs_hi)};
+    const V8 ff35 = mul8(-2.0 * t3a, spick<Pick{{0, 0, 0, 1, 2, 3, 0, 0}}>(fv, fv));
+    const double dvv = qv * T + 2.0 * t3a * f.squaredNorm();
+    const V8 Va[3] = {spick<Pick{{0, 0, 0, 0, 0, 0, 6, -3}}>(TA, TA),
+                      spick<Pick{{0, 0, 0, 0, 0, 0, 3, 6}}>(TA, TA),
+                      add8(spick<Pick{{0, 0, 0, 0, 0, 0, -2, 1}}>(TA, TA),
+                           spick<Pick{{0, 0, 0, 0, 0, 0, 4, 5}}>(TA, TA))};
+    for (int c = 0; c < 3; ++c) {
+      const V8 q = add_lane(fma8(fd[c], ff35, fma8(t3v, Gs[c], U[c])), 3 + c, dvv);
+      QN[3 + c] = select(0xC0u, Va[c], q);
     }
-  };
-  put_q(p, p, [&](int r, int c) { return 2.0 * qv * T3 * id(r, c); });
-  put_q(v, p, [&](int r, int c) { return qv * T2 * id(r, c) + 2.0 * qv * T3 * Wm(c, r); });
-  put_q(a, p, [&](int r, int c) { return qa * T3 * S(c, r); });
-  put_q(v, v, [&](int r, int c) {
-    return qv * T * id(r, c) +
-           T3 * (qv * (G(r, c) + G(c, r)) + 2.0 * qa * SSt(r, c) + 2.0 * qb * CCt(r, c));
-  });
-  put_q(a, v, [&](int r, int c) {
-    return qa * T2 * S(c, r) + qa * T3 * (SW(c, r) - 2.0 * WS(c, r));
-  });
-  put_q(a, a, [&](int r, int c) { return qa * T * id(r, c) + 2.0 * qg * T3 * CCt(r, c); });
-  const double q88 = qa * T + 2.0 * qg * T3 * CCt(2, 2);
-  // Q_d,nr: rows 0..8, rest columns 9.. in lanes 0..; the zero blocks (p, g), (a, b) and the
-  // clock lanes are never written (masked loads in step 4).
-  alignas(64) double Qnr[kNav][8];
-  const auto put_qr = [&Qnr](int i0, int j0, const auto& e) {
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) Qnr[i0 + r][j0 - kNav + c] = e(r, c);
-    }
-  };
-  put_qr(p, b, [&](int r, int c) { return -qb * T3 * C(r, c); });
-  put_qr(v, b, [&](int r, int c) {
-    return -qb * T2 * C(r, c) + T3 * (2.0 * qb * WC(r, c) + 3.0 * beta_a * qb * C(r, c));
-  });
-  put_qr(v, g, [&](int r, int c) { return qg * T3 * SC(r, c); });
-  put_qr(a, g, [&](int r, int c) {
-    return qg * T2 * C(r, c) - T3 * (qg * WC(r, c) + 3.0 * beta_g * qg * C(r, c));
-  });
+  }
+  // (a, a) = qa T I + 2 qg T^3/6 C C^T; column a_2 also carries (p, a_2) = qa T^3/6 S(:, 2)
+  // and (v, a_2).
+  QN[6] = add_lane(U[0], 6, qa * T);
+  QN[7] = add_lane(U[1], 7, qa * T);
+  QN[8] = select(0xC0u, U[2],
+                 fma8(2.0, spick<Pick{{0, 0, 0, -4, -5, 0, 0, 0}}>(TA, TB),
+                      spick<Pick{{10, -9, 0, 2, -1, 0, 0, 0}}>(TA, TB)));
+  const double q88 = qa * T + 2.0 * qg * T3 * (Cd[2] * Cd[2] + Cd[5] * Cd[5] + Cd[8] * Cd[8]);
+  // Q_d,nr by rows, lanes b, g (the clock lanes stay zero): rows of C (lanes 0..2 and 3..5)
+  // times lane coefficients picked from TR.
+  V8 QR[kNav];
+  {
+    const V8 CR[3] = {spick<Pick{{1, 4, 7, 1, 4, 7, 0, 0}}>(Clo, Chi),
+                      spick<Pick{{2, 5, 8, 2, 5, 8, 0, 0}}>(Clo, Chi),
+                      spick<Pick{{3, 6, 9, 3, 6, 9, 0, 0}}>(Clo, Chi)};
+    const double ab = -qb * T2 + 3.0 * beta_a * qb * T3;  // (v, b) = ab C + 2 qb T^3/6 W C
+    const double ag = qg * T2 - 3.0 * beta_g * qg * T3;   // (a, g) = ag C - qg T^3/6 W C
+    const double t3g = qg * T3;                           // (v, g) = qg T^3/6 S C
+    // 1-based: ab, ag, qb T^3/6, 2 qb T^3/6 w, qg T^3/6 f, qg T^3/6 w
+    const V8 TR = set8(ab, ag, qb * T3, 2.0 * qb * T3 * w, t3g * fd[0], t3g * fd[1],
+                       t3g * fd[2], t3g * w);
+    const V8 kP = spick<Pick{{-3, -3, -3, 0, 0, 0, 0, 0}}>(TR, TR);
+    const V8 kV = spick<Pick{{1, 1, 1, 0, 0, 0, 0, 0}}>(TR, TR);
+    const V8 kA = spick<Pick{{0, 0, 0, 2, 2, 2, 0, 0}}>(TR, TR);
+    for (int r = 0; r < 3; ++r) QR[r] = mul8(kP, CR[r]);
+    QR[3] = fma8(CR[2], spick<Pick{{0, 0, 0, 6, 6, 6, 0, 0}}>(TR, TR),
+                 fma8(CR[1], spick<Pick{{-4, -4, -4, -7, -7, -7, 0, 0}}>(TR, TR),
+                      mul8(kV, CR[0])));
+    QR[4] = fma8(CR[2], spick<Pick{{0, 0, 0, -5, -5, -5, 0, 0}}>(TR, TR),
+                 fma8(CR[0], spick<Pick{{4, 4, 4, 7, 7, 7, 0, 0}}>(TR, TR), mul8(kV, CR[1])));
+    QR[5] = fma8(CR[1], spick<Pick{{0, 0, 0, 5, 5, 5, 0, 0}}>(TR, TR),
+                 fma8(CR[0], spick<Pick{{0, 0, 0, -6, -6, -6, 0, 0}}>(TR, TR),
+                      mul8(kV, CR[2])));
+    QR[6] = fma8(CR[1], spick<Pick{{0, 0, 0, 8, 8, 8, 0, 0}}>(TR, TR), mul8(kA, CR[0]));
+    QR[7] = fma8(CR[0], spick<Pick{{0, 0, 0, -8, -8, -8, 0, 0}}>(TR, TR), mul8(kA, CR[1]));
+    QR[8] = mul8(kA, CR[2]);
+  }
 
-  // 2. X = Phi_n P, with P's columns 1..8 and 9..N-1 as packets (P symmetric: column k of the
-  //    storage, at Pd + N k, is row k) and column 0 as scalars. All of P is read before any write.
+  // 2. X = Phi_n P, with P's columns 0..7 and 9..N-1 as packets (P symmetric: column k of the
+  //    storage, at Pd + N k, is row k) and column 8 as scalars. All of P is read before any write.
   double* const Pd = P.data();
   const NavCoeffs nc{T, T2, w, 2.0 * w, -w, -2.0 * w,
                      f.x(), f.y(), f.z(), -f.x(), -f.y(), -f.z(),
                      beta_a, -beta_g, lp.gravity_gradient.data(), lp.C_b_e.data()};
-  V8 XA[kNav], XB[kNav];  // X(i, 1..8), X(i, 9..N-1)
+  V8 XA[kNav], XB[kNav];  // X(i, 0..7), X(i, 9..N-1)
   {
     V8 z[kNavRest];
-    for (int k = 0; k < kNavRest; ++k) z[k] = load8(Pd + N * k + 1);
+    for (int k = 0; k < kNavRest; ++k) z[k] = load8(Pd + N * k);
     phi_nav_times(nc, z, XA);
     for (int k = 0; k < kNavRest; ++k) z[k] = load_first<kR>(Pd + N * k + kNav);
     phi_nav_times(nc, z, XB);
   }
-  double x0[kNav];  // X(i, 0)
-  phi_nav_times(nc, Pd, x0);
+  double x8c[kNav];  // X(i, 8)
+  phi_nav_times(nc, Pd + N * 8, x8c);
   V8 Old[8];  // columns 9.. of P, rows 9..
   for (int m = 0; m < 8; ++m) {
     Old[m] = m < kR ? load_first<kR>(Pd + N * (kNav + m) + kNav) : zero8();
@@ -458,28 +515,24 @@ void propagate_covariance(const FilterConfig& cfg, const EarthModel& earth,
   V8 Y[kNav];  // Y[j] lane i = P'(i, j), i = 0..7
   {
     V8 z[kNav + 8];
-    transpose8(XA, z + 1);
+    transpose8(XA, z);
     transpose8(XB, z + kNav);
-    z[0] = set8(x0[0], x0[1], x0[2], x0[3], x0[4], x0[5], x0[6], x0[7]);
+    z[8] = set8(x8c[0], x8c[1], x8c[2], x8c[3], x8c[4], x8c[5], x8c[6], x8c[7]);
     phi_nav_times(nc, z, Y);
   }
-  for (int j = 0; j < 8; ++j) Y[j] = add8(Y[j], load_masked(lanes_from(j), Qnn[j]));
-  Y[8] = add8(Y[8], load8(Qnn[8]));
+  for (int j = 0; j < kNav; ++j) Y[j] = add8(Y[j], QN[j]);
   // P'(8, 8) = sum_k X(8, k) Phi(8, k): row 8 of Phi is (0 0 1) in the a block and
   // (T - beta_g T^2/2) C(2, :) in the g block (row 2 of W is zero).
-  alignas(64) double x8[16];
-  store8(x8, XA[8]);
-  store8(x8 + 8, XB[8]);
-  const double* Cd = lp.C_b_e.data();
+  alignas(64) double x8[8];
+  store8(x8, XB[8]);
   const double y88 =
-      x8[7] + (T - beta_g * T2) * (Cd[2] * x8[11] + Cd[5] * x8[12] + Cd[8] * x8[13]) + q88;
+      x8c[8] + (T - beta_g * T2) * (Cd[2] * x8[3] + Cd[5] * x8[4] + Cd[8] * x8[5]) + q88;
 
   // 4. Rest: left factor phi_vec (diagonal) then the clock shear [[1, T], [0, 1]].
   const V8 phi_vec = set8(phi_b, phi_b, phi_b, phi_g, phi_g, phi_g, 1.0, 1.0);
   V8 R[kNav];  // P'(i, 9..N-1)
   for (int i = 0; i < kNav; ++i) {
-    constexpr unsigned kQnrLanes[3] = {0x07u, 0x3Fu, 0x38u};  // b; b, g; g
-    R[i] = fma8(XB[i], phi_vec, load_masked(kQnrLanes[i / 3], Qnr[i]));
+    R[i] = fma8(XB[i], phi_vec, QR[i]);
     if constexpr (kClock) R[i] = clock_shear(R[i], T);
   }
   V8 M[8];  // P'_rr by columns
