@@ -30,14 +30,25 @@ using state::kVel;
 
 namespace {
 
-// Eight doubles as one GCC/Clang vector: with AVX-512 one register, otherwise split by the
-// compiler into SSE2/AVX halves. GCC 12 vectorises the plain padded loops of the update across
-// the wrong loop (gathers over the non-zeros of H), so the packets are written out.
-using Pack = double __attribute__((vector_size(64)));
+// A packet of doubles as one GCC/Clang vector of the widest native size (AVX-512: 8, AVX: 4,
+// else SSE2: 2). GCC 12 vectorises the plain padded loops of the update across the wrong loop
+// (gathers over the non-zeros of H), so the packets are written out; a vector wider than the
+// target's registers would be lowered through the stack (measured 7x slower in the portable
+// build), hence the per-target width. Work rows are padded to multiples of 8 doubles.
+#if defined(__AVX512F__)
+constexpr int kLanes = 8;
+#elif defined(__AVX__)
+constexpr int kLanes = 4;
+#else
+constexpr int kLanes = 2;
+#endif
+using Pack = double __attribute__((vector_size(8 * kLanes)));
 inline Pack* packs(double* p) { return reinterpret_cast<Pack*>(__builtin_assume_aligned(p, 64)); }
 inline const Pack* packs(const double* p) {
   return reinterpret_cast<const Pack*>(__builtin_assume_aligned(p, 64));
 }
+// Packets per padded work row of n doubles.
+constexpr int packets(int n) { return n / kLanes; }
 
 }  // namespace
 
@@ -187,13 +198,13 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
   // p = P H^T from the observed columns (W rows), whole padded vectors.
   alignas(64) double p[kS];
   {
-    Pack acc[kPacks] = {};
+    Pack acc[packets(kS)] = {};
     for (int t = 0; t < m; ++t) {
       const Pack* Wt = packs(W_ + slot_[nz[t]] * kS);
       const double ht = H(nz[t]);
-      for (int q = 0; q < kPacks; ++q) acc[q] += ht * Wt[q];
+      for (int q = 0; q < packets(kS); ++q) acc[q] += ht * Wt[q];
     }
-    for (int q = 0; q < kPacks; ++q) packs(p)[q] = acc[q];
+    for (int q = 0; q < packets(kS); ++q) packs(p)[q] = acc[q];
   }
   double Hdx = 0.0;
   double HPHt = 0.0;
@@ -220,8 +231,8 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
   if (n_deferred_ == kMaxDeferred) apply_deferred();
   const double inv_S = 1.0 / S;
   alignas(64) double k[kS];
-  for (int q = 0; q < kPacks; ++q) packs(k)[q] = packs(p)[q] * inv_S;
-  for (int q = 0; q < kPacks; ++q) packs(dx_)[q] += packs(k)[q] * nu;
+  for (int q = 0; q < packets(kS); ++q) packs(k)[q] = packs(p)[q] * inv_S;
+  for (int q = 0; q < packets(kS); ++q) packs(dx_)[q] += packs(k)[q] * nu;
   // Joseph form (I - K H) P (I - K H)^T + K R K^T expanded with p = P H^T, S = H p + R:
   //   = P - K p^T - p K^T + S K K^T = P + K (S K - p)^T - p K^T,
   // algebraically the Joseph form for any gain K (so insensitive to rounding in K to first
@@ -232,12 +243,12 @@ ScalarInnovation ErrorStateCore<Nx>::process_scalar(const Row& H, double z, doub
     const int j = obs_[o];
     const double wj = S * k[j] - p[j], kj = k[j];
     Pack* c = packs(W_ + o * kS);
-    for (int q = 0; q < kPacks; ++q) c[q] += wj * packs(k)[q] - kj * packs(p)[q];
+    for (int q = 0; q < packets(kS); ++q) c[q] += wj * packs(k)[q] - kj * packs(p)[q];
   }
   if (n_unobs_ > 0) {
     const double inv_sqrt_S = 1.0 / sqrt_S;
     Pack* g = packs(G_ + n_deferred_ * kS);
-    for (int q = 0; q < kPacks; ++q) g[q] = packs(p)[q] * inv_sqrt_S;
+    for (int q = 0; q < packets(kS); ++q) g[q] = packs(p)[q] * inv_sqrt_S;
     ++n_deferred_;
   }
   return out;
@@ -250,13 +261,13 @@ void ErrorStateCore<Nx>::apply_deferred() {
   for (int b = 0; b < n_unobs_; ++b) {
     const int j = unobs_[b];
     alignas(64) double acc[kS];
-    Pack sum[kPacks] = {};
+    Pack sum[packets(kS)] = {};
     for (int s = 0; s < n_deferred_; ++s) {
       const Pack* g = packs(G_ + s * kS);
       const double gj = G_[s * kS + j];
-      for (int q = 0; q < kPacks; ++q) sum[q] += gj * g[q];
+      for (int q = 0; q < packets(kS); ++q) sum[q] += gj * g[q];
     }
-    for (int q = 0; q < kPacks; ++q) packs(acc)[q] = sum[q];
+    for (int q = 0; q < packets(kS); ++q) packs(acc)[q] = sum[q];
     double* __restrict c = P_.data() + j * Nx;
     for (int a = 0; a < n_unobs_; ++a) c[unobs_[a]] -= acc[unobs_[a]];
   }
@@ -310,7 +321,8 @@ namespace {
 // at the packet holding row k + 1 (Q0, a constant per block of eight pivots).
 template <int N, int kS, int Q0>
 inline bool ldlt_pivots(double* A, int k_begin, int k_end) {
-  constexpr int kP = kS / 8;
+  constexpr int kP = packets(kS);
+  constexpr int kQ0 = Q0 * 8 / kLanes;  // Q0 counts 8-row blocks
   for (int k = k_begin; k < k_end; ++k) {
     const double* ck = A + k * kS;
     const double d = ck[k];
@@ -320,7 +332,7 @@ inline bool ldlt_pivots(double* A, int k_begin, int k_end) {
     for (int j = k + 1; j < N; ++j) {
       Pack* cj = packs(A + j * kS);
       const double f = ck[j] * inv;
-      for (int q = Q0; q < kP; ++q) cj[q] -= f * pk[q];
+      for (int q = kQ0; q < kP; ++q) cj[q] -= f * pk[q];
     }
   }
   return true;

@@ -115,7 +115,6 @@ class ErrorStateCore {
 
   // Padded row length of the update work arrays: whole 512-bit vectors, no remainder loops.
   static constexpr int kS = (Nx + 7) / 8 * 8;
-  static constexpr int kPacks = kS / 8;
   // Accepted scalars whose P(U, U) terms may wait; a larger epoch flushes them early.
   static constexpr int kMaxDeferred = 24;
 
