@@ -27,6 +27,18 @@ Eigen::Vector3d sagnac_rotate(double angle, const Eigen::Vector3d& r) {
   return Eigen::Vector3d(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());
 }
 
+// Groves (8.44): inertial-frame relative velocity resolved in e(t_rx), the satellite's rotated by
+// the Sagnac angle; needs los.u_bj_e.
+void set_range_rate(LineOfSight& los, const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& v_ej_e,
+                    const Eigen::Vector3d& r_eb_e, const Eigen::Vector3d& v_eb_e, double angle,
+                    double omega_ie) {
+  const Eigen::Vector3d v_sat =
+      sagnac_rotate(angle, Eigen::Vector3d(v_ej_e + earth_rate_cross(omega_ie, r_ej_e)));
+  const Eigen::Vector3d v_rx = v_eb_e + earth_rate_cross(omega_ie, r_eb_e);
+  los.v_rel_e = v_sat - v_rx;
+  los.range_rate = los.u_bj_e.dot(los.v_rel_e);
+}
+
 }  // namespace
 
 double sagnac_range(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& r_eb_e, double tau, double omega_ie) {
@@ -41,12 +53,7 @@ LineOfSight line_of_sight_for_light_time(const Eigen::Vector3d& r_ej_e, const Ei
   const Eigen::Vector3d d = sagnac_rotate(angle, r_ej_e) - r_eb_e;
   los.range = d.norm();
   los.u_bj_e = d / los.range;
-  // Groves (8.44): inertial-frame relative velocity resolved in e(t_rx).
-  const Eigen::Vector3d v_sat =
-      sagnac_rotate(angle, Eigen::Vector3d(v_ej_e + earth_rate_cross(omega_ie, r_ej_e)));
-  const Eigen::Vector3d v_rx = v_eb_e + earth_rate_cross(omega_ie, r_eb_e);
-  los.v_rel_e = v_sat - v_rx;
-  los.range_rate = los.u_bj_e.dot(los.v_rel_e);
+  set_range_rate(los, r_ej_e, v_ej_e, r_eb_e, v_eb_e, angle, omega_ie);
   return los;
 }
 
@@ -94,13 +101,7 @@ LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& 
   // 1 / range_new to first order in the relative change (~1e-11): second order ~1e-22.
   const double inv_range = inv_range0 * (1.0 - (los.range - range) * inv_range0);
   los.u_bj_e = d * inv_range;
-  // Groves (8.44) at tau: the satellite's inertial velocity rotated by C(w tau).
-  const double a = omega_ie * tau;
-  const Eigen::Vector3d v_sat =
-      sagnac_rotate(a, Eigen::Vector3d(v_ej_e + earth_rate_cross(omega_ie, r_ej_e)));
-  const Eigen::Vector3d v_rx = v_eb_e + earth_rate_cross(omega_ie, r_eb_e);
-  los.v_rel_e = v_sat - v_rx;
-  los.range_rate = los.u_bj_e.dot(los.v_rel_e);
+  set_range_rate(los, r_ej_e, v_ej_e, r_eb_e, v_eb_e, omega_ie * tau, omega_ie);
   return los;
 }
 
