@@ -83,17 +83,10 @@ void predict_satellites(const SatelliteObservation* sats, int n, const NavState&
       (((x - xr).square() + (y - yr).square() + (z - zr).square()).sqrt() + w * (x * yr - y * xr) * inv_c) *
       inv_c;
   const A q = w * (x.square() + y.square() + z.square()).sqrt() * inv_c;
-  // Sagnac angles are ~1e-6 rad: the series of navmc::sin_cos (its |angle| < 1e-3 branch).
-  const auto rotation = [](const A& a, A& sn, A& cs) {
-    constexpr double s3 = -1.0 / 6.0, s5 = 1.0 / 120.0, s7 = -1.0 / 5040.0;
-    constexpr double c2 = -0.5, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0;
-    const A a2 = a.square();
-    sn = a + a * a2 * (s3 + a2 * (s5 + a2 * s7));
-    cs = 1.0 + a2 * (c2 + a2 * (c4 + a2 * c6));
-  };
+  // Sagnac angles are ~1e-6 rad: the series branch of navmc::sin_cos (checked per lane below).
   A sn, cs;
   const A a0 = w * tau0;
-  rotation(a0, sn, cs);
+  sin_cos_series(a0, sn, cs);
   const A rx = cs * x + sn * y, ry = cs * y - sn * x;
   A dx = rx - xr, dy = ry - yr;
   const A dz = z - zr;
@@ -109,7 +102,7 @@ void predict_satellites(const SatelliteObservation* sats, int n, const NavState&
   const A ux = dx * inv_r, uy = dy * inv_r, uz = dz * inv_r;
   // Groves (8.44): relative inertial velocity, the satellite's rotated by C(w tau).
   const A a1 = w * tau;
-  rotation(a1, sn, cs);
+  sin_cos_series(a1, sn, cs);
   const A ix = vx - w * y, iy = vy + w * x;  // v_ej_e + Omega_ie r_ej_e
   const double vrx = nav.v_eb_e.x() - w * yr, vry = nav.v_eb_e.y() + w * xr, vrz = nav.v_eb_e.z();
   const A wx = cs * ix + sn * iy - vrx, wy = cs * iy - sn * ix - vry, wz = vz - vrz;
@@ -119,8 +112,9 @@ void predict_satellites(const SatelliteObservation* sats, int n, const NavState&
   const A step = (tau - tau0).abs() * q;
   for (int i = 0; i < n; ++i) {
     // Exactly the cases in which line_of_sight() would iterate again or evaluate exactly.
-    if (!(step(i) <= 1e-12 * (1.0 - q(i))) || !(linear_shift2(i) <= 1e-4) ||
-        !(std::abs(a1(i)) < 1e-3)) {
+    if (!(step(i) <= kLightTimeTolerance * (1.0 - q(i))) ||
+        !(linear_shift2(i) <= kMaxLinearLightTimeShift * kMaxLinearLightTimeShift) ||
+        !(std::abs(a1(i)) < kSinCosSeriesMax)) {
       out[i] = predict_satellite_scalar(sats[i], nav, clock);
       continue;
     }

@@ -9,11 +9,7 @@ namespace navmc {
 
 namespace {
 
-constexpr double kLightTimeTolerance = 1e-12;  // s, header contract
 constexpr int kMaxLightTimeIterations = 10;
-// Largest shift (m) of the line of sight by the final light-time step that line_of_sight() applies
-// to first order (range error < shift^2 / range ~ 1e-14 m); GPS needs at most ~3e-4 m.
-constexpr double kMaxLinearShift = 1e-2;
 
 // Omega_ie x r for Omega_ie = [0, 0, w].
 Eigen::Vector3d earth_rate_cross(double w, const Eigen::Vector3d& r) {
@@ -90,7 +86,7 @@ LineOfSight line_of_sight(const Eigen::Vector3d& r_ej_e, const Eigen::Vector3d& 
   }
   const double da = omega_ie * (tau - tau_eval);
   const Eigen::Vector3d dd(da * r_rot.y(), -da * r_rot.x(), 0.0);
-  if (!(dd.squaredNorm() <= kMaxLinearShift * kMaxLinearShift)) {
+  if (!(dd.squaredNorm() <= kMaxLinearLightTimeShift * kMaxLinearLightTimeShift)) {
     // Not reached for GNSS geometry; exact evaluation for anything else.
     return line_of_sight_for_light_time(r_ej_e, v_ej_e, r_eb_e, v_eb_e, tau, omega_ie);
   }

@@ -27,16 +27,26 @@ struct Euler {
 /// sin(x) and cos(x) (x in rad). For |x| < 1e-3 — Earth rotation over one IMU step or one light
 /// time, ~1e-6 rad — the Taylor series to x^7 / x^6 (truncation < 1e-22 relative, i.e. below
 /// rounding) replaces the libm call, which costs ~20 ns; libm otherwise.
+/// Largest |x| (rad) for which sin_cos() uses sin_cos_series().
+inline constexpr double kSinCosSeriesMax = 1e-3;
+
+/// The series branch of sin_cos() for |x| < kSinCosSeriesMax, for a double or, element-wise, an
+/// Eigen array (the same operations in the same order, so both give bitwise the same values).
+/// Horner form with the coefficients as constants: a division by 6.0 is not turned into a
+/// multiplication (it would round differently), and five chained divisions cost more than the
+/// polynomial.
+template <typename T>
+inline void sin_cos_series(const T& x, T& s, T& c) {
+  constexpr double s3 = -1.0 / 6.0, s5 = 1.0 / 120.0, s7 = -1.0 / 5040.0;
+  constexpr double c2 = -0.5, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0;
+  const T x2 = x * x;
+  s = x + x * x2 * (s3 + x2 * (s5 + x2 * s7));
+  c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * c6));
+}
+
 inline void sin_cos(double x, double& s, double& c) {
-  if (x < 1e-3 && x > -1e-3) {
-    // Horner form with the coefficients as constants: a division by 6.0 is not turned into a
-    // multiplication (it would round differently), and five chained divisions cost more than
-    // the polynomial.
-    constexpr double s3 = -1.0 / 6.0, s5 = 1.0 / 120.0, s7 = -1.0 / 5040.0;
-    constexpr double c2 = -0.5, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0;
-    const double x2 = x * x;
-    s = x + x * x2 * (s3 + x2 * (s5 + x2 * s7));
-    c = 1.0 + x2 * (c2 + x2 * (c4 + x2 * c6));
+  if (x < kSinCosSeriesMax && x > -kSinCosSeriesMax) {
+    sin_cos_series(x, s, c);
   } else {
     s = std::sin(x);
     c = std::cos(x);

@@ -12,6 +12,12 @@
 namespace navmc {
 
 inline constexpr double kOmegaIeGps = 7.2921151467e-5;  ///< IS-GPS-200 Earth rotation (rad/s)
+
+/// Light-time tolerance of line_of_sight() (s).
+inline constexpr double kLightTimeTolerance = 1e-12;
+/// Largest shift (m) of the line of sight by the final light-time step that line_of_sight()
+/// applies to first order (range error < shift^2 / range ~ 1e-14 m); GPS needs at most ~3e-4 m.
+inline constexpr double kMaxLinearLightTimeShift = 1e-2;
 inline constexpr double kGmGps = 3.986005e14;          ///< IS-GPS-200 GM (m^3/s^2)
 
 /// Range, line of sight and its rate between a receiver and a satellite.
