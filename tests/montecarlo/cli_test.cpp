@@ -39,6 +39,17 @@ fs::path temp_root() {
   return p;
 }
 
+// Each run of this binary writes ~250 MB under temp_root(): removed when every test passed,
+// kept for inspection otherwise.
+class RemoveTempRootIfPassed : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (::testing::UnitTest::GetInstance()->Passed()) fs::remove_all(temp_root());
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new RemoveTempRootIfPassed);
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;
@@ -99,7 +110,9 @@ pid_t spawn_run(const std::string& campaign, const std::string& out, const std::
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  // stderr kept next to the output, so a failure can say why the run stopped.
+  const std::string err = out + ".err";
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, kExe.c_str(), &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
@@ -144,7 +157,7 @@ void wait_for_runs(const std::string& path, long long n) {
       // not yet in SWMR mode (layout being created): retry
     }
   }
-  ADD_FAILURE() << "campaign did not reach " << n << " runs";
+  ADD_FAILURE() << "campaign did not reach " << n << " runs; its stderr: " << read_file(path + ".err");
 }
 
 void expect_same_content(const std::string& a, const std::string& b) {
@@ -221,7 +234,7 @@ TEST(Cli, SigintStopsCleanlyAndResumeCompletesIdentically) {
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT) << read_file(out + ".err");
   // Closed cleanly: opens without SWMR, marked interrupted, some but not all runs done.
   {
     h5::Id f = h5::open_file(out, false);
@@ -244,7 +257,7 @@ TEST(Cli, SigtermStopsCleanly) {
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM);
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_file(out + ".err");
   h5::Id f = h5::open_file(out, false);
   EXPECT_EQ(h5::read_attr_string(f, "state"), "interrupted");
 }
