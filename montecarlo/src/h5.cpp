@@ -103,16 +103,11 @@ Id own(hid_t id, const std::string& what) {
   return Id(id);
 }
 
-Id create_file(const std::string& path) {
-  QuietErrors q;
-  Id fapl = own(H5Pcreate(H5P_FILE_ACCESS), "create file access list");
-  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "set format bounds");
-  return own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "create file " + path);
-}
+namespace {
 
-Id open_file(const std::string& path, bool write, bool swmr_write, bool swmr_read,
-             bool clear_status_flags) {
-  QuietErrors q;
+// File access list shared by create and open: the latest format (SWMR needs it) and, for
+// writing, a bounded metadata cache.
+Id file_access(bool write, bool clear_status_flags) {
   Id fapl = own(H5Pcreate(H5P_FILE_ACCESS), "create file access list");
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), "set format bounds");
   if (clear_status_flags) {
@@ -132,10 +127,47 @@ Id open_file(const std::string& path, bool write, bool swmr_write, bool swmr_rea
     mdc.max_size = 4 << 20;
     check(H5Pset_mdc_config(fapl.get(), &mdc), "set metadata cache config");
   }
+  return fapl;
+}
+
+herr_t find_lock_cb(unsigned, const H5E_error2_t* err, void* client) {
+  if (err->min_num == H5E_CANTLOCKFILE) *static_cast<bool*>(client) = true;
+  return 0;
+}
+
+// Another process has the file open in a way that excludes this one: say so with a type of
+// its own, so a caller can wait for it instead of failing.
+Id own_file(hid_t id, const std::string& what) {
+  if (id >= 0) return Id(id);
+  bool locked = false;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_lock_cb, &locked);
+  const std::string detail = last_error();
+  const std::string msg = "HDF5: " + what + (detail.empty() ? "" : ": " + detail);
+  if (locked) throw FileLockedError(msg);
+  throw std::runtime_error(msg);
+}
+
+}  // namespace
+
+Id create_file(const std::string& path) {
+  QuietErrors q;
+  Id fapl = file_access(/*write=*/true, false);
+  return own_file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), "create file " + path);
+}
+
+Id open_file(const std::string& path, bool write, bool swmr_write, bool swmr_read,
+             bool clear_status_flags) {
+  QuietErrors q;
+  Id fapl = file_access(write, clear_status_flags);
   unsigned flags = write ? H5F_ACC_RDWR : H5F_ACC_RDONLY;
   if (swmr_write) flags |= H5F_ACC_SWMR_WRITE;
   if (swmr_read) flags |= H5F_ACC_SWMR_READ;
-  return own(H5Fopen(path.c_str(), flags, fapl.get()), "open file " + path);
+  return own_file(H5Fopen(path.c_str(), flags, fapl.get()), "open file " + path);
+}
+
+void start_swmr_write(const Id& file) {
+  QuietErrors q;
+  check(H5Fstart_swmr_write(file.get()), "start SWMR writing");
 }
 
 void flush(const Id& file) {

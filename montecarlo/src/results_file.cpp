@@ -12,10 +12,12 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
+#include <thread>
 
 namespace navmc::mc {
 namespace {
@@ -786,6 +788,29 @@ void ResultsWriter::Impl::write_stats(const EnsembleAccumulator& acc) {
   h5::flush(file);
 }
 
+namespace {
+
+// HDF5 takes the file's lock while any process opens it (and keeps it while a file not in SWMR
+// mode stays open): a reader opening the file at that moment must delay the writer's reopen,
+// not fail the campaign at its last step.
+constexpr auto kResumeLockWait = std::chrono::seconds(60);
+constexpr auto kLockPoll = std::chrono::milliseconds(20);
+
+h5::Id open_for_writing(const std::string& path, bool clear_status_flags,
+                        std::chrono::milliseconds wait) {
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  for (;;) {
+    try {
+      return h5::open_file(path, true, false, false, clear_status_flags);
+    } catch (const h5::FileLockedError&) {
+      if (std::chrono::steady_clock::now() >= deadline) throw;
+    }
+    std::this_thread::sleep_for(kLockPoll);
+  }
+}
+
+}  // namespace
+
 ResultsWriter::ResultsWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 ResultsWriter::~ResultsWriter() {
@@ -804,8 +829,9 @@ std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, co
   impl->deflate = c.output.compression_level;
   impl->file = h5::create_file(path);
   impl->create_layout(session);
-  impl->file.reset();
-  impl->file = h5::open_file(path, true, /*swmr_write=*/true);
+  // On the same handle: a close and reopen would let a reader polling for the new file take
+  // its lock in between and fail the campaign before its first run.
+  h5::start_swmr_write(impl->file);
   std::unique_ptr<ResultsWriter> w(new ResultsWriter(std::move(impl)));
   w->initial_.resize(c.cells.size());
   return w;
@@ -854,7 +880,7 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
       mismatch("the number of cells");
   }
   // A killed writer leaves the superblock marked "open for SWMR writing"; clear it.
-  impl->file = h5::open_file(path, true, false, false, /*clear_status_flags=*/true);
+  impl->file = open_for_writing(path, /*clear_status_flags=*/true, kResumeLockWait);
   const h5::Id& f = impl->file;
   // A killed SWMR writer can leave chunk-index entries that point past the end-of-allocation
   // recorded in the superblock (the metadata cache flushes them independently of the
@@ -941,8 +967,7 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
   impl->close_cell();
   write_session_attrs(f, session);
   h5::write_attr(f, "sessions", h5::read_attr_int(f, "sessions") + 1);
-  impl->file.reset();
-  impl->file = h5::open_file(path, true, /*swmr_write=*/true);
+  h5::start_swmr_write(impl->file);
   std::unique_ptr<ResultsWriter> w(new ResultsWriter(std::move(impl)));
   w->initial_ = std::move(states);
   return w;
@@ -965,7 +990,16 @@ void ResultsWriter::close(const std::string& state, const std::string& end_time_
   impl_->close_cell();
   impl_->file.reset();
   // SWMR writing forbids attribute changes: record the end of the session in normal mode.
-  h5::Id f = h5::open_file(impl_->path, true);
+  h5::Id f;
+  try {
+    f = open_for_writing(impl_->path, false, lock_wait_);
+  } catch (const h5::FileLockedError& e) {
+    throw std::runtime_error(fmt::format(
+        "{}: the end of the session could not be recorded: {} (another process holds the file's "
+        "lock). The {} completed runs are in the file; once that process lets go, run again with "
+        "--resume to record the end",
+        impl_->path, e.what(), runs_completed));
+  }
   h5::write_attr(f, "end_time", end_time_utc);
   h5::write_attr(f, "state", state);
   h5::write_attr(f, "runs_completed", static_cast<std::int64_t>(runs_completed));

@@ -11,12 +11,17 @@
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 
 namespace navmc::mc {
 namespace {
@@ -327,6 +332,82 @@ TEST(Runner, OutputPathRules) {
     EXPECT_NE(std::string(e.what()).find("campaign file text"), std::string::npos) << e.what();
   }
   EXPECT_EQ(before, digest_results_file(out));
+}
+
+// Holds the lock HDF5 takes on a file (flock, shared, as a reader does while it opens the file,
+// and for as long as it keeps a file open outside SWMR mode). flock locks belong to an open
+// file description, so this conflicts with the writer's own open in the same process.
+class LockHolder {
+ public:
+  explicit LockHolder(const std::string& path) : fd_(::open(path.c_str(), O_RDONLY)) {
+    if (fd_ < 0 || ::flock(fd_, LOCK_SH | LOCK_NB) != 0) throw std::runtime_error("cannot lock " + path);
+  }
+  /// Let go after `ms` on another thread.
+  void release_after(int ms) {
+    thread_ = std::thread([this, ms] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+      released_ = true;
+      ::close(fd_);
+    });
+  }
+  bool released() const { return released_; }
+  ~LockHolder() {
+    if (thread_.joinable()) thread_.join();
+    else ::close(fd_);
+  }
+
+ private:
+  int fd_;
+  std::thread thread_;
+  std::atomic<bool> released_{false};
+};
+
+TEST(Runner, CloseWaitsForAReaderHoldingTheFileAndOtherwiseKeepsEveryRun) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  {
+    // The lock is let go after 0.5 s: close waits for it and records the end.
+    const std::string out = tmp.file("waits.h5");
+    auto w = ResultsWriter::create(out, c, SessionInfo{});
+    LockHolder holder(out);
+    holder.release_after(500);
+    w->close("interrupted", "2026-01-01T00:00:00Z", 0);
+    EXPECT_TRUE(holder.released());  // close returned only after the lock was let go
+    h5::Id f = h5::open_file(out, false);
+    EXPECT_EQ(h5::read_attr_string(f, "state"), "interrupted");
+  }
+  {
+    // The lock outlasts the wait: close fails naming the file and the way out; the committed
+    // runs stay, and a resumed session records the end once the lock is gone.
+    const std::string out = tmp.file("outlasts.h5");
+    const std::string ref = tmp.file("ref.h5");
+    run(c, ref, 2, 6);
+    fs::copy_file(ref, out);
+    auto w = ResultsWriter::resume(out, c, SessionInfo{});
+    {
+      LockHolder holder(out);
+      w->set_lock_wait(std::chrono::milliseconds(100));
+      try {
+        w->close("complete", "2026-01-01T00:00:00Z", 6);
+        ADD_FAILURE() << "close succeeded while another process held the file's lock";
+      } catch (const std::runtime_error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find(out), std::string::npos) << msg;
+        EXPECT_NE(msg.find("--resume"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("6 completed runs"), std::string::npos) << msg;
+      }
+    }
+    w.reset();
+    {
+      h5::Id f = h5::open_file(out, false);
+      EXPECT_NE(h5::read_attr_string(f, "state"), "complete");  // the failed close wrote nothing
+    }
+    const CampaignOutcome rest = run(c, out, 2, -1, /*resume=*/true);
+    EXPECT_TRUE(rest.complete);
+    EXPECT_EQ(rest.runs_done_before, 6u);
+    run(c, ref, 2, -1, true);
+    expect_same_content(ref, out);
+  }
 }
 
 }  // namespace

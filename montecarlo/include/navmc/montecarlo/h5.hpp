@@ -10,6 +10,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,12 @@ inline herr_t check(herr_t status, const std::string& what) {
 Id own(hid_t id, const std::string& what);
 
 // ---- files ----
+/// Thrown by create_file/open_file when HDF5's file lock is held by another process (a
+/// writer, or a reader that opened the file outside SWMR mode).
+class FileLockedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 /// Create (truncate) a file in the latest file format (needed for SWMR).
 Id create_file(const std::string& path);
 /// Open an existing file. `swmr_write` opens for single-writer/multiple-reader appends;
@@ -74,6 +81,9 @@ Id create_file(const std::string& path);
 /// superblock (what `h5clear -s` does), so the file can be reopened for writing.
 Id open_file(const std::string& path, bool write, bool swmr_write = false,
              bool swmr_read = false, bool clear_status_flags = false);
+/// Switch a file opened (or created) for writing to SWMR appends on the same handle: unlike a
+/// close and reopen, no other process can take the file's lock in between.
+void start_swmr_write(const Id& file);
 void flush(const Id& file);
 
 // ---- groups ----

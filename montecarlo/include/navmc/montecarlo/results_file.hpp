@@ -16,6 +16,7 @@
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/run/run_record.hpp"
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -88,7 +89,13 @@ class ResultsWriter {
   /// Write the named statistics datasets of `cell` from `acc`.
   void write_cell_stats(int cell, const EnsembleAccumulator& acc);
   /// Leave SWMR mode and record the session end: `state` = "complete" | "interrupted" | "failed".
+  /// Recording needs the file's lock: another process holding it (a reader in the middle of
+  /// opening the file) delays it by up to lock_wait(); after that it throws, naming the file,
+  /// with every committed run kept (--resume records the end later).
   void close(const std::string& state, const std::string& end_time_utc, std::uint64_t runs_completed);
+  /// How long close() waits for another process to release the file (default 60 s).
+  std::chrono::milliseconds lock_wait() const { return lock_wait_; }
+  void set_lock_wait(std::chrono::milliseconds wait) { lock_wait_ = wait; }
 
   struct Impl;
 
@@ -96,6 +103,7 @@ class ResultsWriter {
   explicit ResultsWriter(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
   std::vector<CellResumeState> initial_;
+  std::chrono::milliseconds lock_wait_{60000};
 };
 
 /// Hash (64-bit FNV-1a over type, shape and bytes) of every dataset and attribute of a results
