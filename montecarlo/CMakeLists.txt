@@ -6,6 +6,7 @@ add_library(navmc_montecarlo STATIC
   src/h5.cpp
   src/results_file.cpp
   src/results_digest.cpp
+  src/session_lock.cpp
   src/campaign_runner.cpp
   src/matched_model.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

@@ -1,6 +1,7 @@
 #include "navmc/montecarlo/campaign_runner.hpp"
 
 #include "navmc/config/toml_table.hpp"
+#include "navmc/montecarlo/session_lock.hpp"
 #include "navmc/run/single_run.hpp"
 
 #include <fmt/format.h>
@@ -134,6 +135,9 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   check_output_path(opt);
   preflight_campaign(campaign);
   const auto wall0 = Clock::now();
+  // Before the file is read, truncated or removed: a second session on a live file must stop
+  // here and leave the first one's work alone. Held until the writer has closed the file.
+  const SessionLock lock(opt.output_path);
 
   const int threads = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
   SessionInfo session{utc_now(), host_name(), threads};

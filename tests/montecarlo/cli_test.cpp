@@ -253,13 +253,27 @@ TEST(Cli, SigtermStopsCleanly) {
   const std::string out = (temp_root() / "sigterm.h5").string();
   const pid_t pid = spawn_run(long_campaign(), out);
   wait_for_runs(out, 5);
+  // A second session on the live file is refused before it touches the file (the SWMR writer
+  // holds no HDF5 lock, and --resume clears the marks of an open writer).
+  for (const char* flag : {"--resume", "--force"}) {
+    const Result r = navmc("run " + long_campaign() + " -o " + out + " " + flag + " -q");
+    EXPECT_EQ(r.exit_code, 2) << flag << ": " << r.err;
+    EXPECT_NE(r.err.find("another navmc session is writing"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(out + ".lock"), std::string::npos) << r.err;
+  }
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << read_file(out + ".err");
-  h5::Id f = h5::open_file(out, false);
-  EXPECT_EQ(h5::read_attr_string(f, "state"), "interrupted");
+  {
+    h5::Id f = h5::open_file(out, false);
+    EXPECT_EQ(h5::read_attr_string(f, "state"), "interrupted");
+  }
+  const auto [done, total] = done_runs(out);  // every committed run is complete
+  EXPECT_GE(done, 5);
+  EXPECT_LT(done, total);
+  EXPECT_FALSE(fs::exists(out + ".lock"));  // a session that ends removes its lock file
 }
 
 TEST(Cli, SigkillLeavesAReadableFileThatResumeCompletesIdentically) {

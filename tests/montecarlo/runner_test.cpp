@@ -6,6 +6,7 @@
 #include "navmc/montecarlo/campaign_runner.hpp"
 #include "navmc/montecarlo/h5.hpp"
 #include "navmc/montecarlo/results_file.hpp"
+#include "navmc/montecarlo/session_lock.hpp"
 #include "navmc/run/single_run.hpp"
 
 #include <Eigen/Cholesky>
@@ -408,6 +409,35 @@ TEST(Runner, CloseWaitsForAReaderHoldingTheFileAndOtherwiseKeepsEveryRun) {
     run(c, ref, 2, -1, true);
     expect_same_content(ref, out);
   }
+}
+
+TEST(Runner, ASessionOnAFileAnotherSessionWritesIsRefusedAndTouchesNothing) {
+  TempDir tmp;
+  const Campaign c = parse_campaign_file(kCi);
+  const std::string out = tmp.file("live.h5");
+  run(c, out, 2, 5);
+  const auto before = digest_results_file(out, /*include_timing=*/true);
+  {
+    const SessionLock live(out);  // what a running session holds
+    RunOptions o;
+    o.output_path = out;
+    o.threads = 2;
+    for (bool resume : {true, false}) {
+      o.resume = resume;
+      o.force = !resume;
+      try {
+        run_campaign(c, o);
+        ADD_FAILURE() << "a second session ran on a live file (resume " << resume << ")";
+      } catch (const ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find(out + ".lock"), std::string::npos) << e.what();
+      }
+      EXPECT_EQ(before, digest_results_file(out, true));
+    }
+  }
+  // Let go (and the lock file gone): the next session resumes.
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+  EXPECT_TRUE(run(c, out, 2, -1, /*resume=*/true).complete);
+  EXPECT_FALSE(fs::exists(out + ".lock"));
 }
 
 }  // namespace
