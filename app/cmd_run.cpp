@@ -73,6 +73,12 @@ void add_run_command(CLI::App& app, CommandAction& action) {
       sub->add_flag("--resume", opt->resume, "Continue an interrupted campaign in OUT.h5");
   sub->add_flag("--force", opt->force, "Overwrite an existing OUT.h5")->excludes(resume);
   sub->add_flag("-q,--quiet", opt->quiet, "No progress line (the final summary is still printed)");
+  sub->footer(
+      "While it runs, the session holds OUT.h5.lock: another `navmc run` on the same OUT.h5 exits\n"
+      "with code 2. OUT.h5 can be read meanwhile in SWMR mode (h5py: swmr=True). Ctrl-C/SIGTERM\n"
+      "close it as 'interrupted'; --resume continues it with bitwise the same results.\n"
+      "Exit codes: 0 complete and every run ok, 3 complete with diverged/failed runs, 2 bad input or\n"
+      "file in use (nothing written), 1 runtime error, 130/143 stopped by SIGINT/SIGTERM.");
   sub->callback([opt, &action] {
     action = [opt] {
       mc::Campaign campaign = mc::parse_campaign_file(opt->campaign_file);
