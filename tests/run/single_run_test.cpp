@@ -299,8 +299,9 @@ TEST(SingleRun, AircraftTacticalHorizontalErrorMatchesGpsErrorBudget) {
     for (const SatelliteObservation& s : epoch.sats) {
       const Eigen::Vector3d u_e = (s.r_ej_e - x.r_eb_e).normalized();
       u.push_back(u_e);
-      Eigen::Vector4d h;
-      h << -u_e, 1.0;
+      // Not a comma initializer: GCC 12 with AVX2 reports a false -Warray-bounds inside Eigen's
+      // packet path for `h << -u_e, 1.0` (a warning-as-error build on such a CPU would stop).
+      const Eigen::Vector4d h(-u_e.x(), -u_e.y(), -u_e.z(), 1.0);
       N += h * h.transpose() / (s.sigma_pseudorange * s.sigma_pseudorange);
       uere2_sum += s.sigma_pseudorange * s.sigma_pseudorange;
       ++n_sats;
