@@ -93,10 +93,14 @@ std::string last_error() {
   return msg;
 }
 
-void fail(const std::string& what) {
+namespace {
+std::string error_message(const std::string& what) {
   const std::string detail = last_error();
-  throw std::runtime_error("HDF5: " + what + (detail.empty() ? "" : ": " + detail));
+  return "HDF5: " + what + (detail.empty() ? "" : ": " + detail);
 }
+}  // namespace
+
+void fail(const std::string& what) { throw std::runtime_error(error_message(what)); }
 
 Id own(hid_t id, const std::string& what) {
   if (id < 0) fail(what);
@@ -141,10 +145,8 @@ Id own_file(hid_t id, const std::string& what) {
   if (id >= 0) return Id(id);
   bool locked = false;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, find_lock_cb, &locked);
-  const std::string detail = last_error();
-  const std::string msg = "HDF5: " + what + (detail.empty() ? "" : ": " + detail);
-  if (locked) throw FileLockedError(msg);
-  throw std::runtime_error(msg);
+  if (locked) throw FileLockedError(error_message(what));
+  fail(what);
 }
 
 }  // namespace

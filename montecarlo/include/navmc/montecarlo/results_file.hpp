@@ -69,8 +69,8 @@ RunScalars run_scalars(const RunResult& run);
 
 class ResultsWriter {
  public:
-  /// Create `path` (truncating) with the whole layout for `campaign`, then reopen it for SWMR
-  /// writing. @throws std::runtime_error on HDF5 failure
+  /// Create `path` (truncating) with the whole layout for `campaign`, then switch the same handle
+  /// to SWMR writing. @throws std::runtime_error on HDF5 failure
   static std::unique_ptr<ResultsWriter> create(const std::string& path, const Campaign& campaign,
                                                const SessionInfo& session);
   /// Open an existing file to continue it. Checks that it was written by the same campaign text,
