@@ -110,9 +110,9 @@ struct Pick {
   }
 };
 
-// Eight doubles: one AVX-512 register, two AVX2 registers, else a plain array with the same lane
-// semantics, so that one formulation of the algorithm serves every build (results equal up to
-// FMA contraction).
+// Eight doubles: one AVX-512 register, two AVX2 registers, else four generic 2-double vectors,
+// all with the same lane semantics, so that one formulation of the algorithm serves every build
+// (results equal up to FMA contraction).
 #if defined(__AVX512F__)
 struct V8 {
   __m512d v;
@@ -188,8 +188,8 @@ inline void transpose8(const V8* in, V8* out) {
 }
 #elif defined(__AVX2__) && defined(__FMA__)
 // Most x86 CPUs without AVX-512. Measured with -march=x86-64-v3 on the bench machine: covariance
-// step 190 ns with these two-register packets, 1 307 ns with the plain-array form below (which
-// GCC turns into scalar code plus shuffles), 121 ns with AVX-512.
+// step 194 ns with these two-register packets, 1 307 ns with the plain 8-element arrays this
+// replaced (GCC turned them into scalar code plus shuffles), 123-132 ns with AVX-512.
 struct V8 {
   __m256d lo, hi;
 };
@@ -325,10 +325,10 @@ inline void transpose8(const V8* in, V8* out) {
   transpose4(in[4].hi, in[5].hi, in[6].hi, in[7].hi, t);
   for (int i = 0; i < 4; ++i) out[4 + i].hi = t[i];
 }
-#elif defined(__GNUC__)
-// Any other GCC/Clang target (the x86-64 baseline with SSE2, ARM NEON, ...): four 2-double
-// vectors of the compiler's generic vector extension, which every such target has in registers.
-// The plain 8-element arrays below measured 850 ns per covariance step in the SSE2 build.
+#else
+// Any other target (the x86-64 baseline with SSE2, ARM NEON, ...): four 2-double vectors of the
+// GCC/Clang generic vector extension, which every such target holds in registers. Plain
+// 8-element arrays, the form this replaced, measured 850 ns per covariance step in the SSE2 build.
 using V2 = double __attribute__((vector_size(16)));
 using M2 = long long __attribute__((vector_size(16)));
 struct V8 {
@@ -432,92 +432,6 @@ inline void transpose8(const V8* in, V8* out) {
       out[2 * a].p[b] = __builtin_shufflevector(in[2 * b].p[a], in[2 * b + 1].p[a], 0, 2);
       out[2 * a + 1].p[b] = __builtin_shufflevector(in[2 * b].p[a], in[2 * b + 1].p[a], 1, 3);
     }
-  }
-}
-#else
-struct V8 {
-  double v[8];
-};
-inline V8 zero8() { return {}; }
-inline V8 load8(const double* p) {
-  V8 r;
-  for (int j = 0; j < 8; ++j) r.v[j] = p[j];
-  return r;
-}
-template <int n>
-inline V8 load_first(const double* p) {
-  V8 r{};
-  for (int j = 0; j < n; ++j) r.v[j] = p[j];
-  return r;
-}
-inline void store8(double* p, V8 a) {
-  for (int j = 0; j < 8; ++j) p[j] = a.v[j];
-}
-template <int n>
-inline void store_first(double* p, V8 a) {
-  for (int j = 0; j < n; ++j) p[j] = a.v[j];
-}
-inline V8 fma8(double s, V8 b, V8 c) {
-  for (int j = 0; j < 8; ++j) c.v[j] += s * b.v[j];
-  return c;
-}
-inline V8 fma8(V8 a, V8 b, V8 c) {
-  for (int j = 0; j < 8; ++j) c.v[j] += a.v[j] * b.v[j];
-  return c;
-}
-inline V8 mul8(V8 a, V8 b) {
-  for (int j = 0; j < 8; ++j) a.v[j] *= b.v[j];
-  return a;
-}
-inline V8 add8(V8 a, V8 b) {
-  for (int j = 0; j < 8; ++j) a.v[j] += b.v[j];
-  return a;
-}
-inline V8 sub8(V8 a, V8 b) {
-  for (int j = 0; j < 8; ++j) a.v[j] -= b.v[j];
-  return a;
-}
-inline V8 mul8(double s, V8 b) {
-  for (int j = 0; j < 8; ++j) b.v[j] *= s;
-  return b;
-}
-inline V8 set8(double a0, double a1, double a2, double a3, double a4, double a5, double a6,
-               double a7) {
-  return {{a0, a1, a2, a3, a4, a5, a6, a7}};
-}
-inline V8 upper_from(int i, V8 a, V8 b) {
-  for (int j = i; j < 8; ++j) b.v[j] = a.v[j];
-  return b;
-}
-inline V8 add_lane(V8 a, int lane, double s) {
-  a.v[lane] += s;
-  return a;
-}
-inline V8 clock_shear(V8 a, double s) {
-  a.v[6] += s * a.v[7];
-  return a;
-}
-inline V8 bcast(double s) { return {{s, s, s, s, s, s, s, s}}; }
-inline V8 select(unsigned lanes, V8 a, V8 b) {
-  for (int j = 0; j < 8; ++j) {
-    if (lanes & (1u << j)) b.v[j] = a.v[j];
-  }
-  return b;
-}
-template <Pick p>
-inline V8 spick(V8 lo, V8 hi) {
-  V8 r{};
-  for (int j = 0; j < 8; ++j) {
-    const int k = p.l[j] < 0 ? -p.l[j] : p.l[j];
-    if (k == 0) continue;
-    const double x = k <= 8 ? lo.v[k - 1] : hi.v[k - 9];
-    r.v[j] = p.l[j] < 0 ? -x : x;
-  }
-  return r;
-}
-inline void transpose8(const V8* in, V8* out) {
-  for (int i = 0; i < 8; ++i) {
-    for (int j = 0; j < 8; ++j) out[i].v[j] = in[j].v[i];
   }
 }
 #endif
