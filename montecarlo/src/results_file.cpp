@@ -793,7 +793,6 @@ namespace {
 // HDF5 takes the file's lock while any process opens it (and keeps it while a file not in SWMR
 // mode stays open): a reader opening the file at that moment must delay the writer's reopen,
 // not fail the campaign at its last step.
-constexpr auto kResumeLockWait = std::chrono::seconds(60);
 constexpr auto kLockPoll = std::chrono::milliseconds(20);
 
 h5::Id open_for_writing(const std::string& path, bool clear_status_flags,
@@ -880,7 +879,7 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
       mismatch("the number of cells");
   }
   // A killed writer leaves the superblock marked "open for SWMR writing"; clear it.
-  impl->file = open_for_writing(path, /*clear_status_flags=*/true, kResumeLockWait);
+  impl->file = open_for_writing(path, /*clear_status_flags=*/true, kDefaultLockWait);
   const h5::Id& f = impl->file;
   // A killed SWMR writer can leave chunk-index entries that point past the end-of-allocation
   // recorded in the superblock (the metadata cache flushes them independently of the

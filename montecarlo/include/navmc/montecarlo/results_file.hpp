@@ -93,7 +93,9 @@ class ResultsWriter {
   /// opening the file) delays it by up to lock_wait(); after that it throws, naming the file,
   /// with every committed run kept (--resume records the end later).
   void close(const std::string& state, const std::string& end_time_utc, std::uint64_t runs_completed);
-  /// How long close() waits for another process to release the file (default 60 s).
+  /// How long resume() and, by default, close() wait for another process to release the file.
+  static constexpr std::chrono::milliseconds kDefaultLockWait{60000};
+  /// How long close() waits for another process to release the file.
   std::chrono::milliseconds lock_wait() const { return lock_wait_; }
   void set_lock_wait(std::chrono::milliseconds wait) { lock_wait_ = wait; }
 
@@ -103,7 +105,7 @@ class ResultsWriter {
   explicit ResultsWriter(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
   std::vector<CellResumeState> initial_;
-  std::chrono::milliseconds lock_wait_{60000};
+  std::chrono::milliseconds lock_wait_ = kDefaultLockWait;
 };
 
 /// Hash (64-bit FNV-1a over type, shape and bytes) of every dataset and attribute of a results
