@@ -39,6 +39,6 @@ else()
   target_link_libraries(navmc_analysis PUBLIC ${HDF5_C_LIBRARIES})
   target_compile_definitions(navmc_analysis PUBLIC ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
 endif()
-# Where `navmc analyze` looks for the plotting script (overridable at run time by NAVMC_PLOTS).
+# The source tree: the last place `navmc analyze` looks for its plotting script (find_plot_script).
 target_compile_definitions(navmc_analysis PRIVATE
-  NAVMC_PLOTS_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plots/navmc_plots.py")
+  NAVMC_SOURCE_TREE="${PROJECT_SOURCE_DIR}")

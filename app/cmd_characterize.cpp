@@ -48,26 +48,11 @@ significant. Output: the grade file and a report directory (report.md, allan.csv
 summary.json and PNG figures made by analysis/plots/characterize_plots.py if python3 with
 matplotlib is available).)";
 
-std::string find_plot_script(const std::string& given) {
-  namespace fs = std::filesystem;
-  if (!given.empty()) return given;
-  const fs::path rel = fs::path("analysis") / "plots" / "characterize_plots.py";
-  if (const char* env = std::getenv("NAVMC_SOURCE_DIR")) {
-    if (fs::exists(fs::path(env) / rel)) return (fs::path(env) / rel).string();
-  }
-  std::error_code ec;
-  fs::path dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
-  for (int up = 0; !ec && up < 5 && !dir.empty(); ++up) {
-    if (fs::exists(dir / rel)) return (dir / rel).string();
-    dir = dir.parent_path();
-  }
-  if (fs::exists(fs::current_path() / rel)) return (fs::current_path() / rel).string();
-  return {};
-}
-
 // Empty on success, else why there are no figures.
-std::string make_plots(const std::string& script, const std::string& dir) {
-  if (script.empty()) return "analysis/plots/characterize_plots.py not found (use --plot-script)";
+std::string make_plots(const std::string& given_script, const std::string& dir) {
+  std::string tried;
+  const std::string script = find_plot_script("characterize_plots.py", given_script, nullptr, "", tried);
+  if (script.empty()) return "characterize_plots.py not found (looked in " + tried + "; use --plot-script)";
   std::string why;
   const std::string python = find_python("", {"matplotlib", "numpy"}, why);
   if (python.empty()) {
@@ -171,7 +156,7 @@ void add_characterize_command(CLI::App& app, CommandAction& action) {
         if (!g) throw std::runtime_error("cannot write " + output);
       }
       write_characterization_data(r.result, report_dir);
-      std::string plots_note = opt->no_plots ? std::string("--no-plots was given") : make_plots(find_plot_script(opt->plot_script), report_dir);
+      std::string plots_note = opt->no_plots ? std::string("--no-plots was given") : make_plots(opt->plot_script, report_dir);
       if (!plots_note.empty() && !opt->no_plots) fmt::print(stderr, "navmc characterize: no figures: {}\n", plots_note);
       {
         std::ofstream rep(fs::path(report_dir) / "report.md", std::ios::binary);

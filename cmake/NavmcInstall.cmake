@@ -36,3 +36,9 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/navmcConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/navmcConfig.cmake" "${PROJECT_BINARY_DIR}/navmcConfigVersion.cmake"
   DESTINATION "${NAVMC_INSTALL_CMAKEDIR}")
+
+# The plotting scripts, where an installed `navmc` looks for them (find_plot_script:
+# <prefix>/share/navmc/plots).
+install(FILES "${PROJECT_SOURCE_DIR}/analysis/plots/navmc_plots.py"
+  "${PROJECT_SOURCE_DIR}/analysis/plots/characterize_plots.py"
+  DESTINATION "${CMAKE_INSTALL_DATADIR}/navmc/plots")

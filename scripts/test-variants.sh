@@ -14,10 +14,10 @@
 #   asan      AddressSanitizer + UndefinedBehaviorSanitizer (NAVMC_ENABLE_SANITIZERS=ON),
 #             RelWithDebInfo at -O1 with assertions on (Eigen's index checks too), native -march.
 #             The fast unit tests of the core and montecarlo libraries: every test except the
-#             labels slow, consistency, interop and install (minutes under ASan, and the Monte
-#             Carlo statistics they check are covered by the native build), the analysis tests
-#             (HDF5 reading, covered natively) and filter_no_alloc_test (it replaces malloc,
-#             which ASan owns). Any sanitizer report fails the test.
+#             labels slow, consistency, interop, install and cli (minutes under ASan: the Monte
+#             Carlo statistics and the spawned navmc executable are covered by the native
+#             build), the analysis tests (HDF5 reading, covered natively) and
+#             filter_no_alloc_test (it replaces malloc, which ASan owns). Any sanitizer report fails the test.
 #
 # Usage: bash scripts/test-variants.sh [v3] [portable] [asan]   (default: all three, in order)
 # Extra CMake arguments for every variant: NAVMC_VARIANT_CMAKE_ARGS (e.g. a compiler launcher).
@@ -94,7 +94,7 @@ for v in "${variants[@]}"; do
       configure build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" \
         -DNAVMC_ENABLE_SANITIZERS=ON -DNAVMC_WERROR=ON
       ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1} \
-        build_and_test build-asan -LE 'slow|consistency|interop|install' \
+        build_and_test build-asan -LE 'slow|consistency|interop|install|cli' \
         -E '^(analysis_.*|filter_no_alloc_test)$'
       ;;
     *)

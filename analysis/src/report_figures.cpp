@@ -20,18 +20,18 @@ void make_figures(ReportContext& ctx, const std::string& json_path) {
   }
   std::string why;
   const std::string py = find_python(ctx.ro.python, {"matplotlib", "h5py", "numpy"}, why);
-  std::string script = ctx.ro.plots_script;
-  if (script.empty()) {
-    const char* e = std::getenv("NAVMC_PLOTS");
-    script = e && *e ? e : NAVMC_PLOTS_SCRIPT;
-  }
+  std::string tried;
+  const std::string script =
+      find_plot_script("navmc_plots.py", ctx.ro.plots_script, "NAVMC_PLOTS", NAVMC_SOURCE_TREE, tried);
   if (py.empty()) {
     res.figure_message = "figures not made: no Python 3 with matplotlib, h5py and numpy found (" + why +
                          "set NAVMC_PYTHON or --python, or install python3-matplotlib python3-h5py python3-numpy)";
     return;
   }
-  if (!std::filesystem::exists(script)) {
-    res.figure_message = "figures not made: plotting script " + script + " not found (set NAVMC_PLOTS)";
+  if (script.empty() || !std::filesystem::exists(script)) {
+    res.figure_message = "figures not made: plotting script " + (script.empty() ? "navmc_plots.py" : script) +
+                         " not found" + (tried.empty() ? "" : " (looked in " + tried + ")") +
+                         "; set NAVMC_PLOTS";
     return;
   }
   const std::string dir = (std::filesystem::path(ctx.ro.out_dir) / "figures").string();

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sys/wait.h>
 
 namespace navmc {
@@ -56,6 +57,34 @@ int run_python(const std::string& python, const std::vector<std::string>& args, 
   // 127: the shell found no such interpreter.
   if (!WIFEXITED(st) || WEXITSTATUS(st) == 127) return -1;
   return WEXITSTATUS(st);
+}
+
+std::string find_plot_script(const std::string& name, const std::string& given, const char* env_var,
+                             const std::string& source_tree_dir, std::string& tried) {
+  namespace fs = std::filesystem;
+  tried.clear();
+  if (!given.empty()) return given;
+  if (env_var != nullptr) {
+    if (const char* e = std::getenv(env_var); e && *e) return e;
+  }
+  const fs::path rel = fs::path("analysis") / "plots" / name;
+  std::vector<fs::path> places;
+  if (const char* src = std::getenv("NAVMC_SOURCE_DIR"); src && *src) places.push_back(fs::path(src) / rel);
+  std::error_code ec;
+  const fs::path exe_dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  if (!ec && !exe_dir.empty()) {
+    places.push_back(exe_dir.parent_path() / "share" / "navmc" / "plots" / name);
+    fs::path dir = exe_dir;
+    for (int up = 0; up < 5 && !dir.empty(); ++up, dir = dir.parent_path()) places.push_back(dir / rel);
+  }
+  places.push_back(fs::current_path(ec) / rel);
+  if (!source_tree_dir.empty()) places.push_back(fs::path(source_tree_dir) / rel);
+  for (const fs::path& p : places) {
+    if (fs::exists(p, ec)) return p.string();
+    if (!tried.empty()) tried.append(", ");
+    tried.append(p.string());
+  }
+  return {};
 }
 
 }  // namespace navmc

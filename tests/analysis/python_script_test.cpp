@@ -86,6 +86,60 @@ TEST(PythonScript, EveryArgumentArrivesUnchanged) {
   EXPECT_EQ(out, expected);
 }
 
+class ScopedEnv {  // sets or clears one environment variable for one test
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) {
+      old_ = old;
+      had_ = true;
+    }
+    if (value != nullptr)
+      ::setenv(name, value, 1);
+    else
+      ::unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (had_)
+      ::setenv(name_, old_.c_str(), 1);
+    else
+      ::unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
+
+TEST(PlotScript, GivenPathAndEnvironmentComeFirst) {
+  std::string tried;
+  EXPECT_EQ(find_plot_script("navmc_plots.py", "/given/x.py", "NAVMC_TEST_PLOTS", "", tried), "/given/x.py");
+  const ScopedEnv env("NAVMC_TEST_PLOTS", "/from/env.py");
+  EXPECT_EQ(find_plot_script("navmc_plots.py", "", "NAVMC_TEST_PLOTS", "", tried), "/from/env.py");
+}
+
+TEST(PlotScript, FoundInTheSourceTreeAndNamedWhenMissing) {
+  const ScopedEnv src("NAVMC_SOURCE_DIR", nullptr);
+  const fs::path tree = temp_dir() / "tree";
+  fs::create_directories(tree / "analysis" / "plots");
+  std::ofstream(tree / "analysis" / "plots" / "p.py") << "\n";
+  std::string tried;
+  EXPECT_EQ(find_plot_script("p.py", "", nullptr, tree.string(), tried), (tree / "analysis/plots/p.py").string());
+  EXPECT_EQ(find_plot_script("absent_plot_script.py", "", nullptr, tree.string(), tried), "");
+  // Every place looked at is named, the installed location among them.
+  EXPECT_NE(tried.find((tree / "analysis/plots/absent_plot_script.py").string()), std::string::npos) << tried;
+  EXPECT_NE(tried.find("share/navmc/plots/absent_plot_script.py"), std::string::npos) << tried;
+}
+
+TEST(PlotScript, TheRepositoryScriptsAreFoundFromTheBuiltExecutablesTree) {
+  // This test runs from the build tree, which CMake places inside or beside the source tree;
+  // NAVMC_SOURCE_DIR (a test-only definition) stands for a user's environment variable.
+  const ScopedEnv src("NAVMC_SOURCE_DIR", NAVMC_SOURCE_DIR);
+  std::string tried;
+  const std::string p = find_plot_script("navmc_plots.py", "", nullptr, "", tried);
+  EXPECT_EQ(fs::path(p), fs::path(NAVMC_SOURCE_DIR) / "analysis/plots/navmc_plots.py") << tried;
+}
+
 TEST(PythonScript, CharacterizeRunsItsPlotsWithNavmcPython) {
   // A static log of white noise, 200 s at 100 Hz.
   const std::string csv = (temp_dir() / "static.csv").string();

@@ -26,7 +26,8 @@ file(REMOVE_RECURSE "${WORK_DIR}")
 
 run("${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${prefix}" --config "${BUILD_TYPE}")
 foreach(f "bin/navmc" "${INCLUDEDIR}/navmc/version.hpp" "${INCLUDEDIR}/navmc/filter/error_state_core.hpp"
-          "${INCLUDEDIR}/navmc/montecarlo/campaign.hpp" "${INCLUDEDIR}/navmc/analysis/statistics.hpp")
+          "${INCLUDEDIR}/navmc/montecarlo/campaign.hpp" "${INCLUDEDIR}/navmc/analysis/statistics.hpp"
+          "share/navmc/plots/navmc_plots.py" "share/navmc/plots/characterize_plots.py")
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "not installed: ${f}")
   endif()

@@ -24,4 +24,15 @@ std::string find_python(const std::string& wanted, const std::vector<std::string
 /// could not be started or was killed by a signal.
 int run_python(const std::string& python, const std::vector<std::string>& args, std::string& output);
 
+/// Where one of the project's plotting scripts (`name`, e.g. "navmc_plots.py") is, tried in order:
+/// `given` if not empty (returned even if missing, so the caller's message names it), the
+/// environment variable `env_var` (if not null and set), `$NAVMC_SOURCE_DIR/analysis/plots/`,
+/// `<prefix>/share/navmc/plots/` of an installed executable (`<prefix>/bin/navmc`),
+/// `analysis/plots/` in the executable's directory or up to four directories above it (a build
+/// tree inside the source tree), `analysis/plots/` below the current directory, and
+/// `source_tree_dir` (the source tree the executable was built from; may be empty). Returns ""
+/// when none exists; `tried` lists the places looked at, for the caller's message.
+std::string find_plot_script(const std::string& name, const std::string& given, const char* env_var,
+                             const std::string& source_tree_dir, std::string& tried);
+
 }  // namespace navmc
