@@ -131,13 +131,21 @@ TEST(PlotScript, FoundInTheSourceTreeAndNamedWhenMissing) {
   EXPECT_NE(tried.find("share/navmc/plots/absent_plot_script.py"), std::string::npos) << tried;
 }
 
-TEST(PlotScript, TheRepositoryScriptsAreFoundFromTheBuiltExecutablesTree) {
-  // This test runs from the build tree, which CMake places inside or beside the source tree;
-  // NAVMC_SOURCE_DIR (a test-only definition) stands for a user's environment variable.
-  const ScopedEnv src("NAVMC_SOURCE_DIR", NAVMC_SOURCE_DIR);
+TEST(PlotScript, FoundFromTheExecutablesDirectoryInABuildTreeInsideTheSources) {
+  // No environment and no compiled-in source tree: only the walk up from the executable's
+  // directory (this test's binary, build/tests/analysis/) can find the repository's script.
+  const ScopedEnv src("NAVMC_SOURCE_DIR", nullptr);
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  const fs::path source = fs::weakly_canonical(NAVMC_SOURCE_DIR);
+  const std::string exe_s = exe.string();
+  if (exe_s.rfind(source.string() + "/", 0) != 0)
+    GTEST_SKIP() << "build tree " << exe_s << " is outside the source tree " << source.string();
+  const fs::path cwd = fs::current_path();
+  fs::current_path(temp_dir());  // not below the sources either
   std::string tried;
   const std::string p = find_plot_script("navmc_plots.py", "", nullptr, "", tried);
-  EXPECT_EQ(fs::path(p), fs::path(NAVMC_SOURCE_DIR) / "analysis/plots/navmc_plots.py") << tried;
+  fs::current_path(cwd);
+  EXPECT_EQ(fs::weakly_canonical(p), source / "analysis/plots/navmc_plots.py") << tried;
 }
 
 TEST(PythonScript, CharacterizeRunsItsPlotsWithNavmcPython) {
