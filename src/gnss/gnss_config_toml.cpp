@@ -15,19 +15,6 @@ int get_int32(const TomlTable& t, const std::string& key, int fallback) {
   return static_cast<int>(v);
 }
 
-template <typename Enum, std::size_t N>
-Enum get_choice(const TomlTable& t, const std::string& key, Enum fallback,
-                const std::pair<const char*, Enum> (&choices)[N]) {
-  if (!t.has(key)) return fallback;
-  const std::string v = t.get_string(key);
-  std::string allowed;
-  for (const auto& [name, value] : choices) {
-    if (v == name) return value;
-    allowed += std::string(allowed.empty() ? "" : ", ") + "\"" + name + "\"";
-  }
-  t.fail(key, "unknown value \"" + v + "\" (allowed: " + allowed + ")");
-}
-
 void read_gm(const TomlTable& t, const GpsErrorSourceSpec& spec, GaussMarkovConfig& gm) {
   gm.enabled = t.get_bool(spec.key, gm.enabled);
   gm.sigma = t.get_double(spec.sigma_key, gm.sigma);

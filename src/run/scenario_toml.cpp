@@ -29,26 +29,13 @@ std::string resolve(const std::string& path, const std::string& base_dir) {
   return (std::filesystem::path(base_dir) / p).lexically_normal().string();
 }
 
-template <typename Enum, std::size_t N>
-Enum choice(const TomlTable& t, const std::string& key, Enum fallback,
-            const std::pair<const char*, Enum> (&options)[N]) {
-  if (!t.has(key)) return fallback;
-  const std::string v = t.get_string(key);
-  std::string known;
-  for (const auto& [name, value] : options) {
-    if (v == name) return value;
-    known += known.empty() ? std::string("\"") + name + "\"" : std::string(", \"") + name + "\"";
-  }
-  t.fail(key, "unknown value \"" + v + "\"; expected one of " + known);
-}
-
 void parse_trajectory(const TomlTable& t, double imu_rate, const std::string& base_dir,
                       TrajectorySpec& spec) {
   constexpr std::pair<const char*, TrajectorySource> kSources[] = {
       {"segments", TrajectorySource::kSegments},
       {"profile", TrajectorySource::kProfile},
       {"stationary", TrajectorySource::kStationary}};
-  spec.source = choice(t, "source", TrajectorySource::kSegments, kSources);
+  spec.source = get_choice(t, "source", TrajectorySource::kSegments, kSources);
   if (t.has("imu_rate_hz")) t.fail("imu_rate_hz", "set the IMU rate once, as imu.rate_hz (Hz)");
   switch (spec.source) {
     case TrajectorySource::kSegments:
@@ -91,8 +78,8 @@ void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base, B
       {"tight", Coupling::kTight}, {"loose", Coupling::kLoose}, {"ins-only", Coupling::kInsOnly}};
   constexpr std::pair<const char*, InitMode> kInits[] = {{"truth", InitMode::kTruthPlusP0},
                                                          {"lsq", InitMode::kLeastSquares}};
-  s.coupling = choice(t, "coupling", s.coupling, kCouplings);
-  s.init = choice(t, "init", s.init, kInits);
+  s.coupling = get_choice(t, "coupling", s.coupling, kCouplings);
+  s.init = get_choice(t, "init", s.init, kInits);
   s.filter_imu_grade = t.get_string("imu_grade", s.filter_imu_grade);
   // Each value is checked where it is read, so the message names its own key and line.
   auto positive = [&](const char* key, double fallback, const char* unit) {

@@ -12,6 +12,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace navmc {
@@ -94,5 +95,21 @@ class TomlTable {
   explicit TomlTable(std::shared_ptr<Impl> impl);
   std::shared_ptr<Impl> impl_;
 };
+
+/// A string key with a fixed set of values, mapped to an enum: `fallback` when the key is absent;
+/// a value not in `options` fails naming the key, its line and every allowed value.
+template <typename Enum, std::size_t N>
+Enum get_choice(const TomlTable& t, const std::string& key, Enum fallback,
+                const std::pair<const char*, Enum> (&options)[N]) {
+  if (!t.has(key)) return fallback;
+  const std::string v = t.get_string(key);
+  std::string allowed;
+  for (const auto& [name, value] : options) {
+    if (v == name) return value;
+    if (!allowed.empty()) allowed.append(", ");
+    allowed.append("\"").append(name).append("\"");
+  }
+  t.fail(key, "unknown value \"" + v + "\" (allowed: " + allowed + ")");
+}
 
 }  // namespace navmc
