@@ -59,6 +59,8 @@ void add_run_command(CLI::App& app, CommandAction& action) {
     bool resume = false;
     bool force = false;
     bool quiet = false;
+    std::string shard;
+    bool allow_mixed_builds = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
@@ -74,6 +76,11 @@ void add_run_command(CLI::App& app, CommandAction& action) {
   CLI::Option* resume =
       sub->add_flag("--resume", opt->resume, "Continue an interrupted campaign in OUT.h5");
   sub->add_flag("--force", opt->force, "Overwrite an existing OUT.h5")->excludes(resume);
+  sub->add_option("--shard", opt->shard,
+                  "Run only shard K of N (K/N): blocks of runs dealt out in turn; merge the N files with "
+                  "`navmc merge`");
+  sub->add_flag("--allow-mixed-builds", opt->allow_mixed_builds,
+                "With --resume: continue a file written by another navmc build (recorded in the file)");
   sub->add_flag("-q,--quiet", opt->quiet, "No progress line (the final summary is still printed)");
   sub->footer(
       "While it runs, the session holds OUT.h5.lock: another `navmc run` on the same OUT.h5 exits\n"
@@ -91,11 +98,14 @@ void add_run_command(CLI::App& app, CommandAction& action) {
       ro.threads = opt->threads;
       ro.resume = opt->resume;
       ro.force = opt->force;
+      if (!opt->shard.empty()) ro.selection = mc::RunSelection::parse(opt->shard);
+      ro.allow_mixed_builds = opt->allow_mixed_builds;
       ro.stop = &g_stop;
       ro.progress = (!opt->quiet && isatty(STDERR_FILENO)) ? stderr : nullptr;
       if (!opt->quiet)
-        std::fprintf(stderr, "navmc run: campaign '%s': %zu cells x %u runs -> %s\n",
-                     campaign.name.c_str(), campaign.cells.size(), campaign.runs, opt->output.c_str());
+        std::fprintf(stderr, "navmc run: campaign '%s': %zu cells x %u runs%s -> %s\n", campaign.name.c_str(),
+                     campaign.cells.size(), campaign.runs,
+                     ro.selection.all() ? "" : (", shard " + ro.selection.to_string()).c_str(), opt->output.c_str());
       install_stop_handlers();
       const mc::CampaignOutcome out = mc::run_campaign(campaign, ro);
       std::fputs(mc::format_summary(out).c_str(), stdout);

@@ -17,6 +17,7 @@ using CommandAction = std::function<int()>;
 
 void add_simulate_command(CLI::App& app, CommandAction& action);      // cmd_simulate.cpp
 void add_run_command(CLI::App& app, CommandAction& action);           // cmd_run.cpp
+void add_merge_command(CLI::App& app, CommandAction& action);         // cmd_merge.cpp
 void add_characterize_command(CLI::App& app, CommandAction& action);  // cmd_characterize.cpp
 void add_export_rinex_command(CLI::App& app, CommandAction& action);  // cmd_export_rinex.cpp
 void add_analyze_command(CLI::App& app, CommandAction& action);       // cmd_analyze.cpp

@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include "navmc/config/toml_table.hpp"
+#include "navmc/montecarlo/h5.hpp"
 #include "navmc/version.hpp"
 
 #include <fmt/format.h>
@@ -10,12 +11,16 @@
 #include <exception>
 
 int main(int argc, char** argv) {
+  // HDF5's own error-stack printing off for the whole program: every failure reaches the user as
+  // one message from navmc (with HDF5's innermost reason), not as pages of library diagnostics.
+  const navmc::mc::h5::QuietErrors quiet_hdf5;
   CLI::App app{"navmc — Monte Carlo performance analysis of tightly coupled GPS/INS navigation"};
   app.set_version_flag("--version", fmt::format("navmc {} ({})", navmc::kVersion, navmc::kGitRevision));
   app.require_subcommand(1);
   navmc::app::CommandAction action;
   navmc::app::add_simulate_command(app, action);
   navmc::app::add_run_command(app, action);
+  navmc::app::add_merge_command(app, action);
   navmc::app::add_analyze_command(app, action);
   navmc::app::add_check_command(app, action);
   navmc::app::add_characterize_command(app, action);

@@ -12,6 +12,12 @@ add_library(navmc_montecarlo STATIC
   src/results_resume.cpp
   src/results_file.cpp
   src/results_digest.cpp
+  src/results_identity.cpp
+  src/build_identity.cpp
+  src/run_selection.cpp
+  src/results_run_reader.cpp
+  src/results_merge.cpp
+  src/results_space.cpp
   src/session_lock.cpp
   src/campaign_runner.cpp
   src/matched_model.cpp)

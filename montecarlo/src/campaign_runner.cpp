@@ -138,10 +138,11 @@ namespace {
 // (no partial output).
 std::unique_ptr<ResultsWriter> open_writer(const Campaign& campaign, const RunOptions& opt,
                                            const SessionInfo& session) {
+  const WriteOptions wo{opt.selection, opt.allow_mixed_builds};
   if (opt.resume && std::filesystem::exists(opt.output_path))
-    return ResultsWriter::resume(opt.output_path, campaign, session);
+    return ResultsWriter::resume(opt.output_path, campaign, session, wo);
   try {
-    return ResultsWriter::create(opt.output_path, campaign, session);
+    return ResultsWriter::create(opt.output_path, campaign, session, wo);
   } catch (...) {
     std::error_code ec;
     std::filesystem::remove(opt.output_path, ec);
@@ -149,19 +150,21 @@ std::unique_ptr<ResultsWriter> open_writer(const Campaign& campaign, const RunOp
   }
 }
 
-// Pipeline stage 1 (serial, in order): the next (cell, run) not yet complete, cell-major. Each
+// Pipeline stage 1 (serial, in order): the next owned (cell, run) not yet complete, cell-major. Each
 // cell's PreparedScenario is built once and shared by its runs; runs in flight keep the previous
 // cell's alive.
 class RunSource {
  public:
   RunSource(const Campaign& campaign, const RunOptions& opt, const std::vector<CellResumeState>& initial)
       : campaign_(campaign), opt_(opt), initial_(initial),
-        run_(campaign.cells.empty() ? 0 : initial[0].runs_done) {}
+        run_(campaign.cells.empty() ? 0 : initial[0].next_run) {}
 
   WorkPtr next(tbb::flow_control& fc) {
     const std::size_t n_cells = campaign_.cells.size();
-    while (cell_ < n_cells && run_ >= campaign_.runs) {
-      if (++cell_ < n_cells) run_ = initial_[cell_].runs_done;
+    for (;;) {
+      while (run_ < campaign_.runs && !opt_.selection.owns(cell_, run_, campaign_.runs)) ++run_;
+      if (cell_ >= n_cells || run_ < campaign_.runs) break;
+      if (++cell_ < n_cells) run_ = initial_[cell_].next_run;
     }
     const bool stop_requested = (opt_.stop && opt_.stop->load(std::memory_order_relaxed)) ||
                                 (opt_.stop_after_runs >= 0 && issued_ >= opt_.stop_after_runs);
@@ -236,6 +239,7 @@ class RunSink {
       tally_ = initial_[static_cast<std::size_t>(cell_)].tally;
     }
     const RunResult& r = w.result;
+    writer_.check_space(cell_, r);  // before the run enters anything
     if (schema::enters_statistics(static_cast<int>(r.status), r.large_error, campaign_.output.exclude_large_error_runs))
       acc_.add(r);
     const RunScalars sc = run_scalars(r);
@@ -244,7 +248,8 @@ class RunSink {
     if (r.status == RunStatus::kFailed) ++failed_;
     writer_.write_run(cell_, r, acc_);
     ++out_.runs_done_now;
-    if (w.run + 1 == campaign_.runs) {
+    if (opt_.selection.ordinal(static_cast<std::uint64_t>(cell_), w.run, campaign_.runs) + 1 ==
+        opt_.selection.owned_in_cell(static_cast<std::uint64_t>(cell_), campaign_.runs)) {
       finish_cell(cell_);
       cell_ = -1;
     }
@@ -280,7 +285,8 @@ class RunSink {
   void finish_cell(int c) {
     writer_.write_cell_stats(c, acc_);
     out_.cells[static_cast<std::size_t>(c)] =
-        summarize(campaign_.cells[static_cast<std::size_t>(c)], campaign_.runs, acc_, tally_);
+        summarize(campaign_.cells[static_cast<std::size_t>(c)],
+                  opt_.selection.owned_in_cell(static_cast<std::uint64_t>(c), campaign_.runs), acc_, tally_);
   }
 
   const Campaign& campaign_;
@@ -316,11 +322,12 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   CampaignOutcome out;
   out.output_path = opt.output_path;
   out.threads = threads;
-  out.runs_total = static_cast<std::uint64_t>(campaign.runs) * n_cells;
+  for (std::size_t c = 0; c < n_cells; ++c) out.runs_total += opt.selection.owned_in_cell(c, campaign.runs);
   out.cells.resize(n_cells);
   for (std::size_t c = 0; c < n_cells; ++c) {
     out.runs_done_before += initial[c].runs_done;
-    out.cells[c] = summarize(campaign.cells[c], campaign.runs, initial[c].accumulator, initial[c].tally);
+    out.cells[c] = summarize(campaign.cells[c], opt.selection.owned_in_cell(c, campaign.runs), initial[c].accumulator,
+                             initial[c].tally);
   }
 
   RunSource source(campaign, opt, initial);
@@ -338,6 +345,16 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
                                               [&](WorkPtr w) { sink.commit(*w); }));
     });
     sink.finish();  // interrupted inside a cell
+  } catch (const NoSpaceError& e) {
+    // Nothing of the run that did not fit was written or accumulated: the file closes as
+    // interrupted, with the statistics of the cell it stopped in, and --resume continues it.
+    sink.end_progress();
+    const std::uint64_t done = out.runs_done_before + out.runs_done_now;
+    sink.finish();
+    writer->close("interrupted", utc_now(), done);
+    throw std::runtime_error(fmt::format("{}; {} runs are complete; free space and run `navmc run` again with "
+                                         "--resume to continue",
+                                         e.what(), done));
   } catch (...) {
     try {
       writer->close("failed", utc_now(), out.runs_done_before + out.runs_done_now);

@@ -1,6 +1,8 @@
 // The HDF5 layer (h5.hpp): attributes.
 #include "h5_detail.hpp"
 
+#include <algorithm>
+
 namespace navmc::mc::h5 {
 
 using namespace detail;
@@ -197,6 +199,27 @@ std::vector<std::int64_t> read_attr_ints(const Id& loc, const std::string& name)
 
 std::uint64_t read_attr_u64(const Id& loc, const std::string& name) {
   return read_single<std::uint64_t>(loc, name);
+}
+
+}  // namespace navmc::mc::h5
+
+namespace navmc::mc::h5 {
+
+void copy_attr(const Id& from, const Id& to, const std::string& name) {
+  QuietErrors q;
+  AttrParts src = open_attr_parts(from, name);
+  const hssize_t n = H5Sget_simple_extent_npoints(src.space.get());
+  const std::size_t size = H5Tget_size(src.type.get());
+  std::vector<unsigned char> buf(static_cast<std::size_t>(std::max<hssize_t>(n, 0)) * size + 1);
+  // Read in the stored type (variable-length strings as pointers HDF5 allocates).
+  Id mem = own(H5Tget_native_type(src.type.get(), H5T_DIR_DEFAULT), "attribute memory type " + name);
+  if (H5Tis_variable_str(src.type.get()) > 0) mem = own(H5Tcopy(src.type.get()), "copy attribute type " + name);
+  if (n > 0) check(H5Aread(src.attr.get(), mem.get(), buf.data()), "read attribute " + name);
+  Id dst = replace_attr(to, name, src.type.get(), src.space.get());
+  herr_t status = n > 0 ? H5Awrite(dst.get(), mem.get(), buf.data()) : 0;
+  if (n > 0 && H5Tdetect_class(src.type.get(), H5T_VLEN) + H5Tis_variable_str(src.type.get()) > 0)
+    H5Dvlen_reclaim(mem.get(), src.space.get(), H5P_DEFAULT, buf.data());
+  check(status, "write attribute " + name);
 }
 
 }  // namespace navmc::mc::h5

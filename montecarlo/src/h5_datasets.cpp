@@ -1,6 +1,8 @@
 // The HDF5 layer (h5.hpp): datasets, and the raw contents of datasets and attributes.
 #include "h5_detail.hpp"
 
+#include <algorithm>
+
 namespace navmc::mc::h5 {
 
 using namespace detail;
@@ -93,6 +95,21 @@ std::vector<hsize_t> dims(const Id& dataset) {
   QuietErrors q;
   Id space = own(H5Dget_space(dataset.get()), "dataset space");
   return extent_of(space.get());
+}
+
+std::vector<hsize_t> chunk_shape(const Id& dataset) {
+  QuietErrors q;
+  Id plist = own(H5Dget_create_plist(dataset.get()), "dataset creation properties");
+  if (H5Pget_layout(plist.get()) != H5D_CHUNKED) return {};
+  std::vector<hsize_t> c(static_cast<std::size_t>(std::max(0, H5Pget_chunk(plist.get(), 0, nullptr))));
+  if (!c.empty()) check(H5Pget_chunk(plist.get(), static_cast<int>(c.size()), c.data()), "dataset chunk shape");
+  return c;
+}
+
+std::size_t element_size(const Id& dataset) {
+  QuietErrors q;
+  Id t = own(H5Dget_type(dataset.get()), "dataset type");
+  return H5Tget_size(t.get());
 }
 
 TypeClass type_class(const Id& dataset) {

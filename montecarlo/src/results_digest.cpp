@@ -57,6 +57,10 @@ bool is_timing_dataset(const std::string& path) {
 
 }  // namespace
 
+std::uint64_t digest_attribute(const h5::Id& loc, const std::string& name) {
+  return hash_content(h5::read_attr_raw(loc, name));
+}
+
 std::vector<std::pair<std::string, std::uint64_t>> digest_results_file(const std::string& path,
                                                                        bool include_timing) {
   const h5::Id file = h5::open_file_for_reading(path);

@@ -124,11 +124,12 @@ ResultsWriter::~ResultsWriter() {
 }
 
 std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, const Campaign& c,
-                                                     const SessionInfo& session) {
+                                                     const SessionInfo& session, const WriteOptions& options) {
   if (auto m = c.output.validate()) throw ConfigError(c.file_path + ": " + *m);
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->campaign = &c;
+  impl->options = options;
   impl->deflate = c.output.compression_level;
   impl->file = h5::create_file(path);
   impl->create_layout(session);
@@ -137,6 +138,12 @@ std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, co
   h5::start_swmr_write(impl->file);
   std::unique_ptr<ResultsWriter> w(new ResultsWriter(std::move(impl)));
   w->initial_.resize(c.cells.size());
+  for (const Cell& cell : c.cells) {
+    CellResumeState& st = w->initial_[static_cast<std::size_t>(cell.index)];
+    st.next_run = 0;
+    while (st.next_run < c.runs && !options.selection.owns(static_cast<std::uint64_t>(cell.index), st.next_run, c.runs))
+      ++st.next_run;
+  }
   return w;
 }
 

@@ -1,7 +1,7 @@
 // Results writer, part 1: the layout of a new file (groups, datasets, attributes) as
 // results_schema.hpp and montecarlo/SCHEMA.md define it.
+#include "navmc/montecarlo/build_identity.hpp"
 #include "navmc/montecarlo/matched_model.hpp"
-#include "navmc/version.hpp"
 #include "results_writer_impl.hpp"
 
 #include <fmt/format.h>
@@ -201,12 +201,14 @@ void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   write_schedule_attrs(g, s);
 }
 
-void write_root_attrs(const h5::Id& f, const Campaign& c) {
+void write_root_attrs(const h5::Id& f, const Campaign& c, const RunSelection& selection) {
   namespace a = schema::root;
   schema::put(f, a::kFormat, schema::kFormatName);
   schema::put(f, a::kFormatVersion, std::vector<std::int64_t>{schema::kFormatMajor, schema::kFormatMinor});
-  schema::put(f, a::kNavmcVersion, kVersion);
-  schema::put(f, a::kGitRevision, kGitRevision);
+  write_build_identity(f, this_build());
+  schema::put(f, a::kShardIndex, static_cast<std::int64_t>(selection.index));
+  schema::put(f, a::kShardCount, static_cast<std::int64_t>(selection.count));
+  schema::put(f, a::kShardBlockRuns, static_cast<std::int64_t>(selection.block_runs));
   schema::put(f, a::kHdf5Version, h5::library_version());
   schema::put(f, a::kCampaignName, c.name);
   schema::put(f, a::kCampaignDescription, c.description);
@@ -266,7 +268,7 @@ bool ResultsWriter::Impl::stored_in(const DatasetDef& d, const Cell& c) const {
   const bool full = campaign->store == StoreMode::kFull;
   switch (d.presence) {
     case Presence::kAlways: return true;
-    case Presence::kFullStore: return full;
+    case Presence::kFullStore: return full || summary_shard();
     case Presence::kFullCovariance: return full && c.scenario.record.full_covariance;
     case Presence::kInnovations: return full && campaign->output.innovations;
     case Presence::kShowcase: return showcase_runs() > 0;
@@ -276,7 +278,7 @@ bool ResultsWriter::Impl::stored_in(const DatasetDef& d, const Cell& c) const {
 
 void ResultsWriter::Impl::create_layout(const SessionInfo& session) {
   const Campaign& c = *campaign;
-  write_root_attrs(file, c);
+  write_root_attrs(file, c, options.selection);
   write_session_attrs(file, session);
   const h5::Id cells = h5::create_group(file, schema::kCellsGroup);
   for (const Cell& cell_spec : c.cells) {

@@ -46,29 +46,44 @@ void check_resumable(const std::string& path, const Campaign& c) {
     refuse(path, "the number of cells");
 }
 
-// Runs 0..k-1 of the open cell are complete; any later flag set would mean a corrupt file.
-std::uint32_t completed_prefix(const ResultsWriter::Impl& w, int cell, std::uint32_t runs) {
+// The runs the file owns in `cell`, in run order (every run for a file that is no shard).
+std::vector<std::uint32_t> owned_runs(const ResultsWriter::Impl& w, int cell) {
+  std::vector<std::uint32_t> owned;
+  for (std::uint32_t r = 0; r < w.campaign->runs; ++r)
+    if (w.options.selection.owns(static_cast<std::uint64_t>(cell), r, w.campaign->runs)) owned.push_back(r);
+  return owned;
+}
+
+// The first k owned runs of the open cell are complete; any other flag set would mean a corrupt
+// file (or a file of another shard).
+std::uint32_t completed_prefix(const ResultsWriter::Impl& w, int cell, const std::vector<std::uint32_t>& owned) {
+  const std::uint32_t runs = w.campaign->runs;
   std::vector<std::uint8_t> done(runs);
   h5::read(w.d(ds::kRunDone), {0}, {runs}, done.data());
   std::uint32_t k = 0;
-  while (k < runs && done[k]) ++k;
-  for (std::uint32_t r = k; r < runs; ++r)
-    if (done[r])
+  while (k < owned.size() && done[owned[k]]) ++k;
+  for (std::uint32_t i = k; i < owned.size(); ++i)
+    if (done[owned[i]])
       throw std::runtime_error(fmt::format("{}: cell {}: completed runs are not a prefix (run {} done, run {} not)",
-                                           w.path, cell, r, k));
+                                           w.path, cell, owned[i], owned[k]));
+  for (std::uint32_t r = 0; r < runs; ++r)
+    if (done[r] && !w.options.selection.owns(static_cast<std::uint64_t>(cell), r, runs))
+      throw std::runtime_error(fmt::format("{}: cell {}: run {} is complete but not one of shard {}'s runs",
+                                           w.path, cell, r, w.options.selection.to_string()));
   return k;
 }
 
-// The accumulator after run k-1, from slot (k-1) % 2, without the rows no ok run reached.
+// The accumulator after the k-th owned run (run `last_run`), from slot (k-1) % 2, without the
+// rows no ok run reached.
 EnsembleAccumulator restore_accumulator(const ResultsWriter::Impl& w, int cell, std::uint32_t k,
-                                        std::int64_t ok_runs) {
+                                        std::uint32_t last_run, std::int64_t ok_runs) {
   const hsize_t slot = (k - 1) % 2;
   std::int64_t last[2] = {-1, -1};
   h5::read(w.d(ds::kAccumulatorLastRun), {0}, {2}, last);
-  if (last[slot] != static_cast<std::int64_t>(k - 1))
+  if (last[slot] != static_cast<std::int64_t>(last_run))
     throw std::runtime_error(fmt::format("{}: cell {}: statistics accumulator does not match the "
                                          "completed runs (slot {} holds run {}, expected {})",
-                                         w.path, cell, slot, last[slot], k - 1));
+                                         w.path, cell, slot, last[slot], last_run));
   const h5::Id& acc_ds = w.d(ds::kAccumulator);
   const hsize_t rows = h5::dims(acc_ds)[1];
   std::vector<double> raw(rows * kAccWidth);
@@ -81,18 +96,22 @@ EnsembleAccumulator restore_accumulator(const ResultsWriter::Impl& w, int cell, 
   return acc;
 }
 
-// The final-summary tally of runs 0..k-1; returns the number of runs in the statistics.
-std::int64_t restore_tally(const ResultsWriter::Impl& w, std::uint32_t k, CellTally& tally) {
-  std::vector<std::int64_t> status(k), large(k);
-  h5::read(w.d(ds::kRunStatus), {0}, {k}, status.data());
-  h5::read(w.d(ds::kRunLargeError), {0}, {k}, large.data());
-  std::vector<double> final_h(k), final_t(k);
-  h5::read(w.d(ds::kRunFinalHorizontalErrorM), {0}, {k}, final_h.data());
-  h5::read(w.d(ds::kRunFinalTimeS), {0}, {k}, final_t.data());
-  std::vector<char> reasons(static_cast<std::size_t>(k) * schema::kReasonBytes);
-  h5::read(w.d(ds::kRunReason), h5::fixed_string_type(schema::kReasonBytes), {0}, {k}, reasons.data());
+// The final-summary tally of the owned runs owned[0..k-1]; returns the number of runs in the
+// statistics.
+std::int64_t restore_tally(const ResultsWriter::Impl& w, const std::vector<std::uint32_t>& owned, std::uint32_t k,
+                           CellTally& tally) {
+  const std::uint32_t n = owned[k - 1] + 1;  // rows 0..n-1 hold every run read
+  std::vector<std::int64_t> status(n), large(n);
+  h5::read(w.d(ds::kRunStatus), {0}, {n}, status.data());
+  h5::read(w.d(ds::kRunLargeError), {0}, {n}, large.data());
+  std::vector<double> final_h(n), final_t(n);
+  h5::read(w.d(ds::kRunFinalHorizontalErrorM), {0}, {n}, final_h.data());
+  h5::read(w.d(ds::kRunFinalTimeS), {0}, {n}, final_t.data());
+  std::vector<char> reasons(static_cast<std::size_t>(n) * schema::kReasonBytes);
+  h5::read(w.d(ds::kRunReason), h5::fixed_string_type(schema::kReasonBytes), {0}, {n}, reasons.data());
   std::int64_t ok_runs = 0;
-  for (std::uint32_t r = 0; r < k; ++r) {
+  for (std::uint32_t i = 0; i < k; ++i) {
+    const std::uint32_t r = owned[i];
     const char* p = reasons.data() + static_cast<std::size_t>(r) * schema::kReasonBytes;
     std::size_t len = 0;
     while (len < schema::kReasonBytes && p[len]) ++len;
@@ -104,14 +123,16 @@ std::int64_t restore_tally(const ResultsWriter::Impl& w, std::uint32_t k, CellTa
   return ok_runs;
 }
 
-// Drop innovation rows appended by a run that was in flight when the writer stopped.
-void trim_innovations(const ResultsWriter::Impl& w, std::uint32_t k) {
+// Drop innovation rows appended by a run that was in flight when the writer stopped
+// (`last_run`: the last complete run, or -1).
+void trim_innovations(const ResultsWriter::Impl& w, std::int64_t last_run) {
   if (!w.has(ds::kInnovations)) return;
   std::int64_t end = 0;
-  if (k > 0) {
+  if (last_run >= 0) {
     std::int64_t start = 0, count = 0;
-    h5::read(w.d(ds::kRunInnovationStart), {k - 1}, {1}, &start);
-    h5::read(w.d(ds::kRunInnovationCount), {k - 1}, {1}, &count);
+    const hsize_t r = static_cast<hsize_t>(last_run);
+    h5::read(w.d(ds::kRunInnovationStart), {r}, {1}, &start);
+    h5::read(w.d(ds::kRunInnovationCount), {r}, {1}, &count);
     end = std::max<std::int64_t>(0, start) + count;
   }
   h5::set_extent(w.d(ds::kInnovations), {static_cast<hsize_t>(end)});
@@ -121,13 +142,15 @@ CellResumeState restore_cell(ResultsWriter::Impl& w, const Cell& cell) {
   const Campaign& c = *w.campaign;
   CellResumeState st;
   w.open_cell(cell.index);
-  const std::uint32_t k = completed_prefix(w, cell.index, c.runs);
+  const std::vector<std::uint32_t> owned = owned_runs(w, cell.index);
+  const std::uint32_t k = completed_prefix(w, cell.index, owned);
   st.runs_done = k;
-  trim_innovations(w, k);
+  st.next_run = k < owned.size() ? owned[k] : c.runs;
+  trim_innovations(w, k > 0 ? static_cast<std::int64_t>(owned[k - 1]) : -1);
   if (k == 0) return st;
-  const std::int64_t ok_runs = restore_tally(w, k, st.tally);
-  st.accumulator = restore_accumulator(w, cell.index, k, ok_runs);
-  if (k == c.runs) {
+  const std::int64_t ok_runs = restore_tally(w, owned, k, st.tally);
+  st.accumulator = restore_accumulator(w, cell.index, k, owned[k - 1], ok_runs);
+  if (k == owned.size()) {
     // A complete cell: make its statistics datasets match the accumulator (a crash may have come
     // between the last run's commit and the statistics write) ...
     w.write_stats(st.accumulator);
@@ -144,11 +167,13 @@ CellResumeState restore_cell(ResultsWriter::Impl& w, const Cell& cell) {
 }  // namespace
 
 std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, const Campaign& c,
-                                                     const SessionInfo& session) {
+                                                     const SessionInfo& session, const WriteOptions& options) {
   check_resumable(path, c);
+  const std::vector<std::string> mixed = check_resumable_shard_and_build(path, options);
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->campaign = &c;
+  impl->options = options;
   impl->deflate = c.output.compression_level;
   // A killed writer leaves the superblock marked "open for SWMR writing"; clear it.
   impl->file = open_for_writing(path, /*clear_status_flags=*/true, kDefaultLockWait);
@@ -163,6 +188,7 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
   for (const Cell& cell : c.cells) states.at(static_cast<std::size_t>(cell.index)) = restore_cell(*impl, cell);
   impl->close_cell();
   write_session_attrs(impl->file, session);
+  if (!mixed.empty()) schema::put(impl->file, root::kMixedBuilds, mixed);
   const std::int64_t sessions = h5::read_attr_int(impl->file, root::kSessions.name);
   schema::put(impl->file, root::kSessions, sessions + 1);
   h5::start_swmr_write(impl->file);

@@ -196,9 +196,10 @@ void ResultsWriter::Impl::commit(std::uint32_t r, const RunResult& run, const En
     put_run(ds::kRunInnovationStart, r, innovation_end - count);
     put_run(ds::kRunInnovationCount, r, count);
   }
-  // Accumulator slot r % 2 holds the state after run r; the other slot keeps the state after
-  // run r-1 intact, so a crash while this one is written never loses a consistent state.
-  const hsize_t slot = r % 2;
+  // Accumulator slot i % 2 holds the state after the cell's i-th owned run (run r; i = r for a
+  // file owning every run); the other slot keeps the state after the previous one intact, so a
+  // crash while this one is written never loses a consistent state.
+  const hsize_t slot = options.selection.ordinal(static_cast<std::uint64_t>(cell), r, campaign->runs) % 2;
   const hsize_t rows = static_cast<hsize_t>(acc.epochs());
   h5::write(d(ds::kAccumulator), {slot, 0, 0}, {1, rows, kAccWidth}, acc.raw().data());
   put_run(ds::kAccumulatorLastRun, static_cast<std::uint32_t>(slot), static_cast<std::int64_t>(r));

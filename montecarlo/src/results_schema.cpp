@@ -35,8 +35,27 @@ const std::vector<AttrDef>& root_attrs() {
       kNCells, kStore, kGridFactors, kVaryingFactors, kRng, kRngAddressing, kStateNames, kStateUnits,
       kStateFrame, kErrorDefinition, kNedNames, kNedUnits, kNeesBlocks, kNeesBlockDof, kNeesConvention,
       kInnovationKinds, kEventBits, kStatisticsRuns, kState, kRunsCompleted, kStartTime, kEndTime,
-      kHost, kThreads, kSessions};
+      kHost, kThreads, kSessions, kBuildCompiler, kBuildFlags, kBuildIsa, kBuildNative, kMixedBuilds,
+      kShardIndex, kShardCount, kShardBlockRuns};
   return a;
+}
+
+const std::vector<AttrDef>& build_identity_attrs() {
+  using namespace root;
+  static const std::vector<AttrDef> a = {kNavmcVersion, kGitRevision, kBuildCompiler,
+                                         kBuildFlags,   kBuildIsa,    kBuildNative};
+  return a;
+}
+
+bool is_per_file_root_attr(std::string_view name) {
+  using namespace root;
+  for (const AttrDef& d : {kState, kRunsCompleted, kStartTime, kEndTime, kHost, kThreads, kSessions,
+                           kCampaignFile, kHdf5Version, kMixedBuilds, kShardIndex, kShardCount,
+                           kShardBlockRuns})
+    if (name == d.name) return true;
+  for (const AttrDef& d : build_identity_attrs())
+    if (name == d.name) return true;
+  return false;
 }
 
 const std::vector<AttrDef>& cell_attrs() {

@@ -19,6 +19,7 @@ struct ResultsWriter::Impl {
   std::string path;
   const Campaign* campaign = nullptr;
   int deflate = 4;
+  WriteOptions options;  // the runs this file owns
   h5::Id file;
   // Open datasets of the current cell.
   int cell = -1;
@@ -28,6 +29,11 @@ struct ResultsWriter::Impl {
   hsize_t epochs = 0;         // epoch extent of the current cell
   std::int64_t innovation_end = 0;
   bool closed = false;
+  int space_cell = -1;  // cell whose once-per-cell allocations check_space has counted
+
+  /// Whether a shard of a store = "summary" campaign: it keeps the per-run histories the
+  /// statistics are computed from, so that merge can recompute stats/ in run order.
+  bool summary_shard() const { return campaign->store == StoreMode::kSummary && !options.selection.all(); }
 
   // ---- layout (results_layout.cpp) ----
   /// K = min([output] trajectory_runs, R).
@@ -52,6 +58,13 @@ struct ResultsWriter::Impl {
     h5::write(d(name), {run}, {1}, &value);
   }
 
+  // ---- free space (results_space.cpp) ----
+  /// Upper bound of the bytes committing `run` to the open cell allocates (uncompressed chunks).
+  std::uint64_t run_bytes_bound(const RunResult& run) const;
+  /// @throws NoSpaceError, before anything of the run is written, when the output's file system
+  /// has less free space than run_bytes_bound
+  void check_space(const RunResult& run);
+
   // ---- one run and the statistics (results_run.cpp) ----
   void write_run(int cell_index, const RunResult& run, const EnsembleAccumulator& acc);
   void write_stats(const EnsembleAccumulator& acc);
@@ -67,8 +80,18 @@ struct ResultsWriter::Impl {
   void commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc);
 };
 
+/// Free bytes (for an unprivileged user) on the file system of `path` (UINT64_MAX if unknown).
+std::uint64_t free_bytes(const std::string& path);
+
 /// Session attributes (start time, host, threads; end time "" and state "running").
 void write_session_attrs(const h5::Id& file, const SessionInfo& session);
+
+/// The runs a file owns (root shard_* attributes; a file without them owns every run).
+RunSelection read_run_selection(const h5::Id& file);
+/// Refuse (ConfigError) to resume `path` as another shard than options.selection, or with
+/// another build unless options.allow_mixed_builds; returns the file's new `mixed_builds`
+/// (empty for one build).
+std::vector<std::string> check_resumable_shard_and_build(const std::string& path, const WriteOptions& options);
 
 /// Open `path` for writing (not SWMR), retrying while another process holds HDF5's file lock
 /// (a reader in the middle of opening the file), for up to `wait`. @throws h5::FileLockedError

@@ -7,3 +7,5 @@ target_compile_definitions(montecarlo_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:
 add_dependencies(montecarlo_cli_test navmc)
 # GPS-denial window (format 1.2): rule, run engine vs simulator truth, storage (~2 s).
 add_navmc_test(NAME montecarlo_denial_window_test SOURCES denial_window_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
+# Shards, merge and build identity (issue 15 items 2, 4): ~3 s.
+add_navmc_test(NAME montecarlo_shard_merge_test SOURCES shard_merge_test.cpp LIBS navmc_montecarlo TIMEOUT 120)

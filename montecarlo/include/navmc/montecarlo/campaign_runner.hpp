@@ -29,6 +29,10 @@ struct RunOptions {
   int threads = 0;          ///< <= 0: all cores (tbb::info::default_concurrency())
   bool resume = false;      ///< continue an existing file (a missing file starts a new one)
   bool force = false;       ///< overwrite an existing file
+  /// The runs of this process (--shard K/N; every run by default). The file records it; a
+  /// resume must give the same.
+  RunSelection selection;
+  bool allow_mixed_builds = false;  ///< --resume a file written by another build
   /// Set asynchronously (signal handler) to stop issuing runs; in-flight runs are still written.
   const std::atomic<bool>* stop = nullptr;
   /// Progress line destination (nullptr: none). The caller decides (e.g. only for a terminal).
@@ -51,7 +55,7 @@ struct CampaignOutcome {
   std::string output_path;
   bool complete = false;           ///< every run of every cell is in the file
   bool interrupted = false;        ///< stopped by the stop flag / stop_after_runs
-  std::uint64_t runs_total = 0;
+  std::uint64_t runs_total = 0;    ///< runs this process owns (all, or its shard's)
   std::uint64_t runs_done_before = 0;  ///< found complete in the file (resume)
   std::uint64_t runs_done_now = 0;     ///< completed in this session
   int threads = 1;

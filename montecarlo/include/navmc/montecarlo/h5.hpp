@@ -157,6 +157,9 @@ void write_attr(const Id& loc, const std::string& name, std::int64_t value);
 void write_attr(const Id& loc, const std::string& name, const std::vector<std::int64_t>& values);
 void write_attr_u64(const Id& loc, const std::string& name, std::uint64_t value);
 bool has_attr(const Id& loc, const std::string& name);
+/// Copy attribute `name` of `from` to `to` (replacing one of that name) in its stored type and
+/// shape, bytes unchanged.
+void copy_attr(const Id& from, const Id& to, const std::string& name);
 /// Names of the attributes of an object, in name order.
 std::vector<std::string> attr_names(const Id& loc);
 struct AttrInfo {
@@ -192,6 +195,10 @@ Id create_dataset(const Id& loc, const std::string& name, const DatasetSpec& spe
 Id open_dataset(const Id& loc, const std::string& name);
 std::vector<hsize_t> dims(const Id& dataset);
 TypeClass type_class(const Id& dataset);
+/// Chunk shape of a chunked dataset (empty for another layout).
+std::vector<hsize_t> chunk_shape(const Id& dataset);
+/// Bytes per element of the stored type.
+std::size_t element_size(const Id& dataset);
 /// Grow (never shrink) axis `axis` of `dataset` to at least `size`.
 void grow(const Id& dataset, int axis, hsize_t size);
 /// Set the full extent (may shrink an extendible axis).

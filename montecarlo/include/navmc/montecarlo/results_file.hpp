@@ -19,11 +19,13 @@
 #include "navmc/montecarlo/accumulator.hpp"
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
+#include "navmc/montecarlo/run_selection.hpp"
 #include "navmc/run/run_record.hpp"
 
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,6 +37,13 @@ using schema::kFormatMajor;
 using schema::kFormatMinor;
 using schema::kFormatName;
 using schema::kReasonBytes;
+
+/// The output's file system has no room for the next run: nothing of that run was written, and
+/// the file is intact (close it and --resume later).
+class NoSpaceError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Who wrote the file this session (timing metadata, excluded from reproducibility checks).
 struct SessionInfo {
@@ -56,9 +65,18 @@ struct CellTally {
            double final_time);
 };
 
+/// What this file holds and which builds it may combine (beyond the campaign itself).
+struct WriteOptions {
+  RunSelection selection;           ///< the runs this file owns (every run by default)
+  bool allow_mixed_builds = false;  ///< resume a file of another build (recorded in mixed_builds)
+};
+
 /// State of one cell when a file is opened for resume.
 struct CellResumeState {
-  std::uint32_t runs_done = 0;  ///< runs 0..runs_done-1 are complete
+  /// The first runs_done runs the file owns in this cell are complete (for a file owning every
+  /// run: runs 0..runs_done-1).
+  std::uint32_t runs_done = 0;
+  std::uint32_t next_run = 0;  ///< first owned run not complete (runs per cell if none)
   /// State after run runs_done-1; for a complete cell only its last epoch row is kept.
   EnsembleAccumulator accumulator;
   CellTally tally;
@@ -79,18 +97,22 @@ class ResultsWriter {
   /// Create `path` (truncating) with the whole layout for `campaign`, then switch the same handle
   /// to SWMR writing. @throws std::runtime_error on HDF5 failure
   static std::unique_ptr<ResultsWriter> create(const std::string& path, const Campaign& campaign,
-                                               const SessionInfo& session);
+                                               const SessionInfo& session, const WriteOptions& options = {});
   /// Open an existing file to continue it. Checks that it was written by the same campaign text,
-  /// seed, runs per cell and store mode (ConfigError otherwise), restores every cell's state and
+  /// seed, runs per cell and store mode, the same shard and build (unless
+  /// options.allow_mixed_builds) (ConfigError otherwise), restores every cell's state and
   /// rewrites the statistics of complete cells. @throws ConfigError, std::runtime_error
   static std::unique_ptr<ResultsWriter> resume(const std::string& path, const Campaign& campaign,
-                                               const SessionInfo& session);
+                                               const SessionInfo& session, const WriteOptions& options = {});
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;
 
   /// Per-cell state found by resume() (all zero for a new file).
   const std::vector<CellResumeState>& initial_state() const { return initial_; }
+  /// Whether the output's file system has room for committing `run` to `cell` (an upper bound
+  /// of what it allocates). @throws NoSpaceError naming the file and the sizes
+  void check_space(int cell, const RunResult& run);
   /// Commit one run (data, then accumulator `after` that already includes it, then its flag).
   void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after);
   /// Write the named statistics datasets of `cell` from `acc`.
@@ -122,5 +144,8 @@ class ResultsWriter {
 /// by a SWMR writer or left by a killed one (it is opened SWMR-read-only).
 std::vector<std::pair<std::string, std::uint64_t>> digest_results_file(const std::string& path,
                                                                        bool include_timing = false);
+
+/// The same hash of one attribute of an open object.
+std::uint64_t digest_attribute(const h5::Id& loc, const std::string& name);
 
 }  // namespace navmc::mc

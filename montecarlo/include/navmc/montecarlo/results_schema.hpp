@@ -88,9 +88,28 @@ inline constexpr AttrDef kEndTime{"end_time", AttrType::kString, 0};
 inline constexpr AttrDef kHost{"host", AttrType::kString, 0};
 inline constexpr AttrDef kThreads{"threads", AttrType::kI64, 0};
 inline constexpr AttrDef kSessions{"sessions", AttrType::kI64, 0};
+// Build identity (results are bitwise reproducible only for the same build; SCHEMA.md).
+inline constexpr AttrDef kBuildCompiler{"build_compiler", AttrType::kString, 3};
+inline constexpr AttrDef kBuildFlags{"build_flags", AttrType::kString, 3};
+inline constexpr AttrDef kBuildIsa{"build_isa", AttrType::kString, 3};
+inline constexpr AttrDef kBuildNative{"build_native", AttrType::kI64, 3};
+/// Empty for a file from one build; otherwise the one-line identity of every build combined.
+inline constexpr AttrDef kMixedBuilds{"mixed_builds", AttrType::kStrings, 3};
+// The runs this file owns: (cell c, run r) with ((c R + r) / shard_block_runs) % shard_count
+// == shard_index - 1 (1-based shard_index; 1 of 1 = every run).
+inline constexpr AttrDef kShardIndex{"shard_index", AttrType::kI64, 3};
+inline constexpr AttrDef kShardCount{"shard_count", AttrType::kI64, 3};
+inline constexpr AttrDef kShardBlockRuns{"shard_block_runs", AttrType::kI64, 3};
 }  // namespace root
 /// Every root attribute, in the order above.
 const std::vector<AttrDef>& root_attrs();
+/// The root attributes that identify the build (compared by merge and --resume).
+const std::vector<AttrDef>& build_identity_attrs();
+/// Root attributes that describe one file or session rather than the campaign: timing and host,
+/// state, the runs it owns, the campaign path as typed. Merge compares every other root
+/// attribute between its inputs (campaign text, seed, input digests, ... whatever the format
+/// adds), and the build identity under its own rule.
+bool is_per_file_root_attr(std::string_view name);
 
 /// Attributes of a cell group (besides one per varying factor, named by the factor's key).
 namespace cell {
