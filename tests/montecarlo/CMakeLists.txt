@@ -9,3 +9,7 @@ add_dependencies(montecarlo_cli_test navmc)
 add_navmc_test(NAME montecarlo_denial_window_test SOURCES denial_window_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 # Shards, merge and build identity (issue 15 items 2, 4): ~3 s.
 add_navmc_test(NAME montecarlo_shard_merge_test SOURCES shard_merge_test.cpp LIBS navmc_montecarlo TIMEOUT 120)
+# The plain-shell shard example with the built navmc (montecarlo/cluster/run-shards.sh): ~3 s.
+add_navmc_test(NAME montecarlo_cluster_cli_test SOURCES cluster_cli_test.cpp LIBS navmc_montecarlo LABELS cli TIMEOUT 60)
+target_compile_definitions(montecarlo_cluster_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
+add_dependencies(montecarlo_cluster_cli_test navmc)
