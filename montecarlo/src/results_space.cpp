@@ -19,15 +19,6 @@ using schema::Shape;
 // Object headers, B-tree nodes and the session-end attributes close() writes.
 constexpr std::uint64_t kMetadataMargin = 256 * 1024;
 
-std::uint64_t chunks_bytes(const h5::Id& d, int axis, hsize_t extent) {
-  const std::vector<hsize_t> c = h5::chunk_shape(d);
-  if (c.empty()) return 0;
-  std::uint64_t bytes = h5::element_size(d);
-  for (hsize_t x : c) bytes *= x;
-  const hsize_t per = c[static_cast<std::size_t>(axis)];
-  return bytes * ((std::max<hsize_t>(extent, 1) + per - 1) / per);
-}
-
 }  // namespace
 
 std::uint64_t free_bytes(const std::string& path) {
@@ -38,38 +29,54 @@ std::uint64_t free_bytes(const std::string& path) {
   return static_cast<std::uint64_t>(st.f_bavail) * st.f_frsize;
 }
 
-std::uint64_t ResultsWriter::Impl::run_bytes_bound(const RunResult& run) const {
+std::uint64_t ResultsWriter::Impl::run_bytes_bound(const RunResult& run) {
+  if (space_chunks_cell != cell) {
+    // Chunk geometry of the open cell's datasets, queried once per cell (the serial stage calls
+    // this for every run).
+    space_chunks.clear();
+    for (const auto& [name, id] : ds) {
+      const std::vector<hsize_t> c = h5::chunk_shape(id);
+      if (c.empty()) continue;
+      std::uint64_t bytes = h5::element_size(id);
+      for (hsize_t x : c) bytes *= x;
+      space_chunks.push_back({schema::dataset(name).shape, bytes, c});
+    }
+    space_chunks_cell = cell;
+  }
+  const auto chunks = [](const SpaceChunk& sc, int axis, hsize_t extent) -> std::uint64_t {
+    const hsize_t per = sc.shape[static_cast<std::size_t>(axis)];
+    return sc.bytes * ((std::max<hsize_t>(extent, 1) + per - 1) / per);
+  };
   const hsize_t n = run.records.size();
   const bool first_in_cell = space_cell != cell;
   std::uint64_t total = kMetadataMargin;
-  for (const auto& [name, id] : ds) {
-    const schema::DatasetDef& def = schema::dataset(name);
-    switch (def.shape) {
+  for (const SpaceChunk& sc : space_chunks) {
+    switch (sc.dataset_shape) {
       case Shape::kRunEpoch:
       case Shape::kRunEpochW:
-      case Shape::kRunEpochCov: total += chunks_bytes(id, 1, n); break;
+      case Shape::kRunEpochCov: total += chunks(sc, 1, n); break;
       case Shape::kShowcase:
-        if (run.run_index < showcase_runs()) total += chunks_bytes(id, 1, n);
+        if (run.run_index < showcase_runs()) total += chunks(sc, 1, n);
         break;
       case Shape::kInnovations: {
         std::uint64_t rows = 0;
         for (const EpochRecord& e : run.records) rows += e.innovations.size();
-        total += chunks_bytes(id, 0, rows) + chunks_bytes(id, 0, 1);
+        total += chunks(sc, 0, rows) + sc.bytes;
         break;
       }
       // Allocated once per cell (the statistics again when a cell's are rewritten at its end).
       case Shape::kEpoch:
       case Shape::kEpochW:
-        if (first_in_cell) total += 2 * chunks_bytes(id, 0, std::max<hsize_t>(n, epochs));
+        if (first_in_cell) total += 2 * chunks(sc, 0, std::max<hsize_t>(n, epochs));
         break;
       case Shape::kSlots:
-        if (first_in_cell) total += 2 * chunks_bytes(id, 1, std::max<hsize_t>(n, epochs));
+        if (first_in_cell) total += 2 * chunks(sc, 1, std::max<hsize_t>(n, epochs));
         break;
       case Shape::kRun:
       case Shape::kRunKind:
       case Shape::kRunKindLag:
       case Shape::kSlotIndex:
-        if (first_in_cell) total += chunks_bytes(id, 0, 1);
+        if (first_in_cell) total += sc.bytes;
         break;
     }
   }

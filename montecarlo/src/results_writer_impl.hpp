@@ -30,6 +30,13 @@ struct ResultsWriter::Impl {
   std::int64_t innovation_end = 0;
   bool closed = false;
   int space_cell = -1;  // cell whose once-per-cell allocations check_space has counted
+  struct SpaceChunk {
+    schema::Shape dataset_shape;
+    std::uint64_t bytes;          // of one chunk
+    std::vector<hsize_t> shape;   // chunk shape
+  };
+  std::vector<SpaceChunk> space_chunks;  // of cell space_chunks_cell's open datasets
+  int space_chunks_cell = -1;
 
   /// Whether a shard of a store = "summary" campaign: it keeps the per-run histories the
   /// statistics are computed from, so that merge can recompute stats/ in run order.
@@ -60,7 +67,7 @@ struct ResultsWriter::Impl {
 
   // ---- free space (results_space.cpp) ----
   /// Upper bound of the bytes committing `run` to the open cell allocates (uncompressed chunks).
-  std::uint64_t run_bytes_bound(const RunResult& run) const;
+  std::uint64_t run_bytes_bound(const RunResult& run);
   /// @throws NoSpaceError, before anything of the run is written, when the output's file system
   /// has less free space than run_bytes_bound
   void check_space(const RunResult& run);
