@@ -117,16 +117,18 @@ std::string ranges(const std::vector<std::uint32_t>& runs) {
 }
 
 // Which input holds each run of the open cell; throws naming the missing and duplicated runs.
-std::vector<std::uint8_t> owners_of_cell(const std::vector<std::unique_ptr<RunReader>>& in, int cell,
-                                         std::uint32_t runs, std::string& missing, std::string& duplicated) {
-  std::vector<std::uint8_t> owner(runs, 0xff);
+constexpr std::uint32_t kNoOwner = UINT32_MAX;
+
+std::vector<std::uint32_t> owners_of_cell(const std::vector<std::unique_ptr<RunReader>>& in, int cell,
+                                          std::uint32_t runs, std::string& missing, std::string& duplicated) {
+  std::vector<std::uint32_t> owner(runs, kNoOwner);
   std::vector<std::uint32_t> lost;
   std::map<std::uint32_t, std::string> twice;
   for (std::uint32_t r = 0; r < runs; ++r)
     for (std::size_t i = 0; i < in.size(); ++i) {
       if (!in[i]->done(r)) continue;
-      if (owner[r] == 0xff) {
-        owner[r] = static_cast<std::uint8_t>(i);
+      if (owner[r] == kNoOwner) {
+        owner[r] = static_cast<std::uint32_t>(i);
       } else {
         auto& who = twice[r];
         if (who.empty()) who = in[owner[r]]->path();
@@ -134,7 +136,7 @@ std::vector<std::uint8_t> owners_of_cell(const std::vector<std::unique_ptr<RunRe
       }
     }
   for (std::uint32_t r = 0; r < runs; ++r)
-    if (owner[r] == 0xff) lost.push_back(r);
+    if (owner[r] == kNoOwner) lost.push_back(r);
   if (!lost.empty())
     missing += fmt::format("\n  cell {}: runs {} ({} runs)", cell, ranges(lost), lost.size());
   for (const auto& [r, who] : twice) duplicated += fmt::format("\n  cell {} run {}: {}", cell, r, who);
@@ -225,7 +227,7 @@ MergeOutcome merge_campaign_files(const MergeOptions& o) {
     for (const Cell& cell : campaign.cells) {
       for (auto& r : in) r->open_cell(cell.index, campaign.runs);
       std::string m, d;
-      const std::vector<std::uint8_t> owner = owners_of_cell(in, cell.index, campaign.runs, m, d);
+      const std::vector<std::uint32_t> owner = owners_of_cell(in, cell.index, campaign.runs, m, d);
       EnsembleAccumulator acc;
       for (std::uint32_t r = 0; r < campaign.runs; ++r) {
         const RunResult run = in[owner[r]]->read(r, campaign.seed);
