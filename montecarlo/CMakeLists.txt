@@ -2,7 +2,10 @@
 add_library(navmc_montecarlo STATIC
   src/campaign.cpp
   src/factors.cpp
+  src/input_files.cpp
+  src/sha256.cpp
   src/accumulator.cpp
+  src/file_extent.cpp
   src/h5.cpp
   src/h5_attributes.cpp
   src/h5_datasets.cpp
@@ -10,6 +13,7 @@ add_library(navmc_montecarlo STATIC
   src/results_layout.cpp
   src/results_run.cpp
   src/results_resume.cpp
+  src/results_inputs.cpp
   src/results_file.cpp
   src/results_digest.cpp
   src/session_lock.cpp

@@ -4,6 +4,8 @@
 #include "navmc/analysis/campaign_file.hpp"
 
 #include "navmc/filter/state_layout.hpp"
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/file_extent.hpp"
 #include "navmc/montecarlo/h5.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
 #include "navmc/run/run_record.hpp"
@@ -67,6 +69,27 @@ void require(const AttrReader& a, const schema::AttrDef& d) {
     case schema::AttrType::kI64s: a.get<std::vector<std::int64_t>>(d); break;
     case schema::AttrType::kU64: a.get<std::uint64_t>(d); break;
   }
+}
+
+// Root values every reader path relies on, checked against each other (a crafted or damaged
+// file must give a message, not an out-of-range index later).
+void check_root_values(const AttrReader& root, const std::string& path) {
+  namespace r = schema::root;
+  if (const auto paths = root.get_if_written<std::vector<std::string>>(r::kInputFiles)) {
+    const auto digests = root.get<std::vector<std::string>>(r::kInputDigests);
+    if (paths->size() != digests.size())
+      throw AnalysisInputError(fmt::format("{}: root attributes `input_files` ({} entries) and `input_digests` ({}) "
+                                           "differ in length",
+                                           path, paths->size(), digests.size()));
+  }
+  const std::int64_t runs = root.get<std::int64_t>(r::kRunsPerCell);
+  if (runs < 1 || runs > static_cast<std::int64_t>(mc::kMaxRunsPerCell))
+    throw AnalysisInputError(fmt::format("{}: root attribute `runs_per_cell` = {} is outside [1, {}]", path, runs,
+                                         mc::kMaxRunsPerCell));
+  const std::string store = root.get<std::string>(r::kStore);
+  if (store != "full" && store != "summary")
+    throw AnalysisInputError(fmt::format("{}: root attribute `store` = \"{}\"; expected \"full\" or \"summary\"",
+                                         path, store));
 }
 
 // ---- the GPS-denial window of a cell ----
@@ -136,13 +159,44 @@ struct FileContext {
   const std::string& path;
   int minor;
   std::string store;
+  std::int64_t runs;  ///< root runs_per_cell
 };
 
-void read_cell_attrs(const AttrReader& a, const h5::Id& g, CellInfo& c) {
+// An int attribute as int; values outside int's range become -1, which every check below refuses
+// (a plain cast would wrap 2^32 + 4 to a plausible 4).
+int narrow(std::int64_t v) {
+  return v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max() ? static_cast<int>(v) : -1;
+}
+
+// Cell values the analysis indexes or divides by, checked before any use: a crafted `n_states`
+// or `runs` would otherwise size arrays wrongly (out-of-range reads), a zero interval divide.
+void check_cell_values(const FileContext& fc, const AttrReader& a, const CellInfo& c) {
   namespace k = schema::cell;
-  c.index = static_cast<int>(a.get<std::int64_t>(k::kIndex));
-  c.runs = static_cast<int>(a.get<std::int64_t>(k::kRuns));
-  c.n_states = static_cast<int>(a.get<std::int64_t>(k::kNStates));
+  auto bad = [&](const schema::AttrDef& d, const std::string& value, const std::string& expected) {
+    throw AnalysisInputError(fmt::format("{}: attribute `{}` = {}; expected {}", a.where(), d.name, value, expected));
+  };
+  if (c.runs != fc.runs) bad(k::kRuns, std::to_string(c.runs), fmt::format("{} (root runs_per_cell)", fc.runs));
+  const int expected_states = c.coupling == "tight" ? 17 : 15;
+  if (c.coupling != "tight" && c.coupling != "loose" && c.coupling != "ins-only")
+    bad(k::kCoupling, "\"" + c.coupling + "\"", "\"tight\", \"loose\" or \"ins-only\"");
+  if (c.n_states != expected_states)
+    bad(k::kNStates, std::to_string(c.n_states), fmt::format("{} for coupling \"{}\"", expected_states, c.coupling));
+  if (!(c.record_interval > 0.0 && std::isfinite(c.record_interval)))
+    bad(k::kRecordIntervalS, fmt::format("{}", c.record_interval), "a finite interval > 0 (s)");
+  if (c.outage_start.size() != c.outage_length.size() || c.outage_start.size() != c.outage_kind.size())
+    bad(k::kOutageLengthS, fmt::format("{} entries", c.outage_length.size()),
+        fmt::format("as many as eff_outage_start_s and eff_outage_kind ({}, {})", c.outage_start.size(),
+                    c.outage_kind.size()));
+  if (c.jamming_time.size() != c.jamming_js_db.size())
+    bad(k::kJammingJsDb, fmt::format("{} entries", c.jamming_js_db.size()),
+        fmt::format("as many as eff_jamming_time_s ({})", c.jamming_time.size()));
+}
+
+void read_cell_attrs(const FileContext& fc, const AttrReader& a, const h5::Id& g, CellInfo& c) {
+  namespace k = schema::cell;
+  c.index = narrow(a.get<std::int64_t>(k::kIndex));
+  c.runs = narrow(a.get<std::int64_t>(k::kRuns));
+  c.n_states = narrow(a.get<std::int64_t>(k::kNStates));
   c.coupling = a.get<std::string>(k::kCoupling);
   c.imu_grade = a.get<std::string>(k::kImuGrade);
   c.filter_imu_grade = a.get<std::string>(k::kFilterImuGrade);
@@ -163,6 +217,7 @@ void read_cell_attrs(const AttrReader& a, const h5::Id& g, CellInfo& c) {
   c.denial_kind =
       a.get_if_written<std::string>(k::kDenialKind).value_or(schema::denial_kind(c.outage_kind, jammer));
   for (const schema::AttrDef& d : schema::cell_attrs()) require(a, d);
+  check_cell_values(fc, a, c);
   c.factors = a.get<std::vector<std::string>>(k::kFactors);
   for (const std::string& key : c.factors) {
     if (!h5::has_attr(g, key))
@@ -209,7 +264,7 @@ CellInfo read_cell(const FileContext& fc, const h5::Id& file, const std::string&
   }
   const std::string where = cell_where(fc.path, c);
   const AttrReader a(g, where, fc.minor);
-  read_cell_attrs(a, g, c);
+  read_cell_attrs(fc, a, g, c);
   CellExtent e;
   e.runs = static_cast<hsize_t>(std::max(0, c.runs));
   if (!h5::exists(g, ds::kTime)) throw schema::FormatError(where + ": dataset `time` missing");
@@ -247,6 +302,7 @@ struct CampaignFile::Impl {
 
 CampaignFile::CampaignFile(const std::string& path) : impl_(std::make_unique<Impl>()), path_(path) {
   if (!std::filesystem::exists(path)) throw AnalysisInputError(path + ": no such file");
+  if (const auto problem = mc::truncation_problem(path)) throw AnalysisInputError(*problem);
   if (!h5::is_hdf5(path))
     throw AnalysisInputError(path + ": not an HDF5 file (expected a campaign written by `navmc run`)");
   guarded(path, [&] {
@@ -278,11 +334,21 @@ CampaignFile::CampaignFile(const std::string& path) : impl_(std::make_unique<Imp
     impl_->minor = static_cast<int>(std::max<std::int64_t>(0, version_[1]));
     const AttrReader root(f, path + ": root group", impl_->minor);
     for (const schema::AttrDef& d : schema::root_attrs()) require(root, d);
-    const FileContext fc{path, impl_->minor, root.get<std::string>(r::kStore)};
+    check_root_values(root, path);
+    const FileContext fc{path, impl_->minor, root.get<std::string>(r::kStore), root.get<std::int64_t>(r::kRunsPerCell)};
     if (!h5::exists(f, schema::kCellsGroup)) throw AnalysisInputError(path + ": group `/cells` missing");
     std::vector<std::string> names = h5::member_names(h5::open_group(f, schema::kCellsGroup));
     std::sort(names.begin(), names.end());
-    for (const std::string& n : names) cells_.push_back(read_cell(fc, f, n));
+    const std::int64_t n_cells = root.get<std::int64_t>(r::kNCells);
+    if (n_cells != static_cast<std::int64_t>(names.size()))
+      throw AnalysisInputError(fmt::format("{}: root attribute `n_cells` = {} but group `/cells` holds {} cell groups",
+                                           path, n_cells, names.size()));
+    for (const std::string& n : names) {
+      cells_.push_back(read_cell(fc, f, n));
+      if (n != schema::cell_group_name(cells_.back().index))
+        throw AnalysisInputError(fmt::format("{}: cell group `{}` has attribute `index` = {}", path, n,
+                                             cells_.back().index));
+    }
   });
   if (cells_.empty()) throw AnalysisInputError(path + ": the campaign has no cells");
 }
@@ -297,6 +363,18 @@ const CellInfo& CampaignFile::cell(const std::string& name) const {
   std::string list;
   for (const CellInfo& c : cells_) list += fmt::format("\n  {} ({})", c.name, c.index);
   throw AnalysisInputError(fmt::format("{}: no cell named `{}`; the cells are:{}", path_, name, list));
+}
+
+std::vector<std::pair<std::string, std::string>> CampaignFile::input_files() const {
+  return guarded(path_, [&] {
+    std::vector<std::pair<std::string, std::string>> out;
+    const AttrReader root(impl_->file, path_ + ": root group", impl_->minor);
+    const auto paths = root.get_if_written<std::vector<std::string>>(schema::root::kInputFiles);
+    const auto digests = root.get_if_written<std::vector<std::string>>(schema::root::kInputDigests);
+    if (!paths || !digests) return out;
+    for (std::size_t i = 0; i < paths->size() && i < digests->size(); ++i) out.emplace_back((*paths)[i], (*digests)[i]);
+    return out;
+  });
 }
 
 std::string CampaignFile::root_string(const std::string& name) const {

@@ -25,6 +25,12 @@ std::string header(const ReportContext& ctx) {
      << ").  \n";
   const std::string desc = f.root_string("campaign_description");
   if (!desc.empty()) md << desc << "  \n";
+  const auto inputs = f.input_files();
+  if (!inputs.empty()) {
+    md << "Input files (SHA-256; `navmc run --resume` refuses to continue the file if one changes):  \n";
+    for (const auto& [path, digest] : inputs) md << "- `" << path << "` `" << digest << "`  \n";
+    md << "\n";
+  }
   md << fmt::format("Significance: α = {} is the family-wise false-alarm probability of each cell, split equally "
                     "over the cell's hard tests (Bonferroni; the α per test is stated with each verdict), and each "
                     "test splits its share over its own family (epochs, lags, states × checkpoints or checkpoints). "

@@ -296,6 +296,7 @@ Campaign parse_campaign_string(const std::string& text, const std::string& name,
     std::filesystem::path p(root.get_string("scenario_file"));
     if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
     const std::string path = p.lexically_normal().string();
+    c.scenario_file = path;
     if (scenario_text) {
       c.scenario_text = *scenario_text;
       c.base = parse_scenario_string(*scenario_text, path, std::filesystem::path(path).parent_path().string());
@@ -422,6 +423,7 @@ Campaign parse_campaign_file(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw ConfigError(path + ": campaign file not found");
   Campaign c = parse_campaign_string(read_text(path), path,
                                      std::filesystem::path(path).parent_path().string());
+  c.input_files = digest_input_files(c);
   return c;
 }
 

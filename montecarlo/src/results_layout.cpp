@@ -213,6 +213,7 @@ void write_root_attrs(const h5::Id& f, const Campaign& c) {
   schema::put(f, a::kCampaignFile, c.file_path);
   schema::put(f, a::kCampaignText, c.text);
   schema::put(f, a::kScenarioText, c.scenario_text);
+  write_input_attrs(f, c.input_files);
   schema::put_u64(f, a::kCampaignSeed, c.seed);
   schema::put(f, a::kRunsPerCell, static_cast<std::int64_t>(c.runs));
   schema::put(f, a::kNCells, static_cast<std::int64_t>(c.cells.size()));

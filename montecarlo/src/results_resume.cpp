@@ -2,6 +2,7 @@
 // format (read-only, so a refused resume leaves it untouched), then restore every cell's state
 // from its commit flags and accumulator slots.
 #include "navmc/config/toml_table.hpp"
+#include "navmc/montecarlo/file_extent.hpp"
 #include "results_writer_impl.hpp"
 
 #include <fmt/format.h>
@@ -20,6 +21,7 @@ namespace root = schema::root;
 
 // Read-only checks that the file continues exactly this campaign in this format.
 void check_resumable(const std::string& path, const Campaign& c) {
+  if (const auto problem = truncation_problem(path)) throw ConfigError("cannot --resume: " + *problem);
   if (!h5::is_hdf5(path)) throw ConfigError(path + ": cannot --resume: not an HDF5 file");
   const h5::Id f = h5::open_file_for_reading(path);
   if (!h5::has_attr(f, root::kFormat.name) || h5::attr_info(f, root::kFormat.name).type_class != h5::TypeClass::kString ||
@@ -38,6 +40,7 @@ void check_resumable(const std::string& path, const Campaign& c) {
   const schema::AttrReader a(f, path, static_cast<int>(v[1]));
   if (a.get<std::string>(root::kCampaignText) != c.text) refuse(path, "the campaign file text");
   if (a.get<std::string>(root::kScenarioText) != c.scenario_text) refuse(path, "the scenario file text");
+  check_inputs_unchanged(a, path, c.input_files);
   if (a.get<std::uint64_t>(root::kCampaignSeed) != c.seed) refuse(path, "campaign_seed");
   const std::int64_t runs = a.get<std::int64_t>(root::kRunsPerCell);
   if (runs != static_cast<std::int64_t>(c.runs)) refuse(path, fmt::format("runs per cell ({} in the file)", runs));

@@ -31,7 +31,7 @@ const std::vector<AttrDef>& root_attrs() {
   using namespace root;
   static const std::vector<AttrDef> a = {
       kFormat, kFormatVersion, kNavmcVersion, kGitRevision, kHdf5Version, kCampaignName,
-      kCampaignDescription, kCampaignFile, kCampaignText, kScenarioText, kCampaignSeed, kRunsPerCell,
+      kCampaignDescription, kCampaignFile, kCampaignText, kScenarioText, kInputFiles, kInputDigests, kCampaignSeed, kRunsPerCell,
       kNCells, kStore, kGridFactors, kVaryingFactors, kRng, kRngAddressing, kStateNames, kStateUnits,
       kStateFrame, kErrorDefinition, kNedNames, kNedUnits, kNeesBlocks, kNeesBlockDof, kNeesConvention,
       kInnovationKinds, kEventBits, kStatisticsRuns, kState, kRunsCompleted, kStartTime, kEndTime,

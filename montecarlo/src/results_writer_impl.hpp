@@ -3,6 +3,7 @@
 // Private to the montecarlo library.
 
 #include "navmc/montecarlo/h5.hpp"
+#include "navmc/montecarlo/input_files.hpp"
 #include "navmc/montecarlo/results_file.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
 
@@ -69,6 +70,13 @@ struct ResultsWriter::Impl {
 
 /// Session attributes (start time, host, threads; end time "" and state "running").
 void write_session_attrs(const h5::Id& file, const SessionInfo& session);
+
+/// Root `input_files` / `input_digests` (results_inputs.cpp).
+void write_input_attrs(const h5::Id& file, const std::vector<InputFile>& inputs);
+/// @throws ConfigError naming the first input file whose digest differs from the one `path`
+/// stores (or the lists when files were added or removed); reads only
+void check_inputs_unchanged(const schema::AttrReader& root, const std::string& path,
+                            const std::vector<InputFile>& inputs);
 
 /// Open `path` for writing (not SWMR), retrying while another process holds HDF5's file lock
 /// (a reader in the middle of opening the file), for up to `wait`. @throws h5::FileLockedError

@@ -24,6 +24,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace navmc::analysis {
@@ -165,6 +166,9 @@ class CampaignFile {
   /// attribute is not a string
   std::string root_string(const std::string& name) const;
   std::array<std::int64_t, 2> format_version() const { return version_; }
+  /// The files the campaign read and their SHA-256 (root `input_files`, `input_digests`; format
+  /// >= 1.3, empty before), in the writer's order. Lengths checked when the file was opened.
+  std::vector<std::pair<std::string, std::string>> input_files() const;
 
   /// Runs that are complete (run_done = 1) and ok (run_status = 0), in run-index order.
   std::vector<int> ok_runs(const CellInfo& cell) const;

@@ -22,6 +22,7 @@
 /// Common random numbers: every cell uses the campaign seed and run indices 0..runs-1, so run i
 /// of every cell draws the same random streams for the same noise sources.
 
+#include "navmc/montecarlo/input_files.hpp"
 #include "navmc/run/scenario.hpp"
 
 #include <cstdint>
@@ -111,6 +112,10 @@ struct Campaign {
   std::string file_path;      ///< as given (the `name` argument when parsed from a string)
   std::string text;           ///< full campaign file text
   std::string scenario_text;  ///< text of `scenario_file` ("" when [scenario] is inline)
+  std::string scenario_file;  ///< resolved path of `scenario_file` ("" when [scenario] is inline)
+  /// Every file the campaign reads with its SHA-256 (campaign_input_paths()), filled by
+  /// parse_campaign_file(); empty when parsed from stored text (parse_campaign_string()).
+  std::vector<InputFile> input_files;
   std::string base_dir;       ///< directory relative paths are resolved against
   std::uint64_t seed = 1;
   std::uint32_t runs = 1;
@@ -124,7 +129,8 @@ struct Campaign {
   std::vector<const Factor*> varying_factors() const;
 };
 
-/// Parse and expand a campaign file. @throws ConfigError naming the file, line and key (or path)
+/// Parse and expand a campaign file and digest every input file it reads (input_files).
+/// @throws ConfigError naming the file, line and key (or path)
 Campaign parse_campaign_file(const std::string& path);
 /// Parse and expand campaign text; `name` stands for the file in messages, `base_dir` resolves
 /// relative paths. `scenario_text`, when given, is the text of the `scenario_file` the campaign

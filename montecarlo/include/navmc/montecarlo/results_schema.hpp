@@ -24,7 +24,7 @@ inline constexpr int kFormatMajor = 1;
 /// 1.1: showcase truth/estimate, GPS-epoch whiteness, matched_model;
 /// 1.2: per-run GPS-denial window (run_denial_start_s/end_s), eff_denial_kind;
 /// 1.3: large-error runs stay ok and in the statistics (run_large_error, run_large_error_time_s,
-///      eff_large_error_position_m, statistics_exclude_large_errors).
+///      eff_large_error_position_m, statistics_exclude_large_errors); input_files, input_digests.
 inline constexpr int kFormatMinor = 3;
 inline constexpr std::size_t kReasonBytes = 128;  ///< fixed length of run_reason strings
 
@@ -61,6 +61,9 @@ inline constexpr AttrDef kCampaignDescription{"campaign_description", AttrType::
 inline constexpr AttrDef kCampaignFile{"campaign_file", AttrType::kString, 0};
 inline constexpr AttrDef kCampaignText{"campaign_text", AttrType::kString, 0};
 inline constexpr AttrDef kScenarioText{"scenario_text", AttrType::kString, 0};
+/// Files the campaign read (scenario, grade, profile, almanac, RINEX nav) and their SHA-256.
+inline constexpr AttrDef kInputFiles{"input_files", AttrType::kStrings, 3};
+inline constexpr AttrDef kInputDigests{"input_digests", AttrType::kStrings, 3};
 inline constexpr AttrDef kCampaignSeed{"campaign_seed", AttrType::kU64, 0};
 inline constexpr AttrDef kRunsPerCell{"runs_per_cell", AttrType::kI64, 0};
 inline constexpr AttrDef kNCells{"n_cells", AttrType::kI64, 0};
