@@ -93,9 +93,7 @@ void add_run_command(CLI::App& app, CommandAction& action) {
       ro.force = opt->force;
       ro.stop = &g_stop;
       ro.progress = (!opt->quiet && isatty(STDERR_FILENO)) ? stderr : nullptr;
-      if (!opt->quiet)
-        std::fprintf(stderr, "navmc run: campaign '%s': %zu cells x %u runs -> %s\n",
-                     campaign.name.c_str(), campaign.cells.size(), campaign.runs, opt->output.c_str());
+      ro.header = opt->quiet ? nullptr : stderr;  // with the size estimate, once the campaign is checked
       install_stop_handlers();
       const mc::CampaignOutcome out = mc::run_campaign(campaign, ro);
       std::fputs(mc::format_summary(out).c_str(), stdout);

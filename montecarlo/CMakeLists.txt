@@ -17,6 +17,7 @@ add_library(navmc_montecarlo STATIC
   src/results_file.cpp
   src/results_digest.cpp
   src/session_lock.cpp
+  src/size_estimate.cpp
   src/campaign_runner.cpp
   src/matched_model.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")

@@ -88,11 +88,12 @@ std::uint64_t CampaignOutcome::failed() const {
   return n;
 }
 
-void preflight_campaign(const Campaign& campaign) {
+std::vector<double> preflight_campaign(const Campaign& campaign) {
   int traj_factor = -1;
   for (std::size_t i = 0; i < campaign.factors.size(); ++i)
     if (campaign.factors[i].id == FactorId::kTrajectory) traj_factor = static_cast<int>(i);
   std::map<int, double> duration;  // trajectory level -> duration (s)
+  std::vector<double> out;
   for (const Cell& cell : campaign.cells) {
     const int level = traj_factor < 0 ? 0 : cell.level[static_cast<std::size_t>(traj_factor)];
     if (!duration.count(level)) {
@@ -108,7 +109,37 @@ void preflight_campaign(const Campaign& campaign) {
     if (auto m = cell.scenario.gnss.validate_for_duration(duration[level]))
       throw ConfigError(fmt::format("{}: cell '{}': gnss: {} (trajectory lasts {:.1f} s)",
                                     campaign.file_path, cell.name, *m, duration[level]));
+    out.push_back(duration[level]);
   }
+  return out;
+}
+
+void check_free_space(const RunOptions& o, const SizeEstimate& est) {
+  namespace fs = std::filesystem;
+  const fs::path p(o.output_path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::uint64_t free = 0;
+  if (o.free_space) {
+    free = o.free_space(dir.string());
+  } else {
+    std::error_code ec;
+    const fs::space_info si = fs::space(dir, ec);
+    if (ec) return;  // unknown: nothing to compare against (the writer reports a full disk itself)
+    free = si.available;
+  }
+  // A resumed file holds part of the campaign already, and a --force rewrite frees the old file.
+  std::error_code ec;
+  const std::uint64_t existing = fs::exists(p, ec) ? fs::file_size(p, ec) : 0;
+  const std::uint64_t needed =
+      o.resume ? (est.minimum_bytes > existing ? est.minimum_bytes - existing : 0) : est.minimum_bytes;
+  const std::uint64_t available = o.force ? free + existing : free;
+  if (needed <= available) return;
+  throw ConfigError(fmt::format(
+      "{}: not enough free space: the results file needs at least {} (about {} expected, {} uncompressed), "
+      "and the file system of {} has {} free. Nothing was written. Free space, write the file elsewhere, or make "
+      "it smaller (fewer runs, store = \"summary\", a longer [output] record_interval_s, full_covariance = false)",
+      o.output_path, format_bytes(needed), format_bytes(est.expected_bytes), format_bytes(est.uncompressed_bytes),
+      dir.string(), format_bytes(available)));
 }
 
 void check_output_path(const RunOptions& o) {
@@ -301,7 +332,12 @@ class RunSink {
 
 CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   check_output_path(opt);
-  preflight_campaign(campaign);
+  const SizeEstimate estimate = estimate_output_size(campaign, preflight_campaign(campaign));
+  if (opt.header)
+    std::fprintf(opt.header, "navmc run: campaign '%s': %zu cells x %u runs -> %s (about %s, at least %s)\n",
+                 campaign.name.c_str(), campaign.cells.size(), campaign.runs, opt.output_path.c_str(),
+                 format_bytes(estimate.expected_bytes).c_str(), format_bytes(estimate.minimum_bytes).c_str());
+  check_free_space(opt, estimate);
   const auto wall0 = Clock::now();
   // Before the file is read, truncated or removed: a second session on a live file must stop
   // here and leave the first one's work alone. Held until the writer has closed the file.

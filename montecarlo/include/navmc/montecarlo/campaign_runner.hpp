@@ -13,11 +13,13 @@
 /// sequence and the file is bitwise identical whatever the thread count, and across a resume.
 
 #include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/size_estimate.hpp"
 #include "navmc/montecarlo/results_file.hpp"
 
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +37,12 @@ struct RunOptions {
   std::FILE* progress = nullptr;
   /// Test hook: stop issuing runs after this many runs were issued in this session (< 0: off).
   long long stop_after_runs = -1;
+  /// Where the header line goes (campaign, cells x runs, output, size estimate, free space);
+  /// nullptr: none.
+  std::FILE* header = nullptr;
+  /// Free bytes of the file system holding directory `dir` (default: std::filesystem::space's
+  /// `available`); injectable so a test can fake a full disk.
+  std::function<std::uint64_t(const std::string& dir)> free_space;
 };
 
 struct CellSummary {
@@ -62,8 +70,14 @@ struct CampaignOutcome {
 };
 
 /// Checks that need the trajectories (outage/jamming windows inside each cell's trajectory)
-/// by building each distinct trajectory once. @throws ConfigError naming the cell
-void preflight_campaign(const Campaign& campaign);
+/// by building each distinct trajectory once; returns each cell's trajectory duration (s).
+/// @throws ConfigError naming the cell
+std::vector<double> preflight_campaign(const Campaign& campaign);
+
+/// Refuse a campaign whose results cannot fit: when the free space of the output's file system
+/// is below `estimate.minimum_bytes` (less what an existing file being resumed holds already).
+/// @throws ConfigError naming the output, the estimate and the free space
+void check_free_space(const RunOptions& options, const SizeEstimate& estimate);
 
 /// Check the output path: writable directory; an existing file needs `resume` or `force`.
 /// @throws ConfigError naming the path

@@ -1,0 +1,109 @@
+// Output size estimate and the free-space refusal (issue 14): a campaign whose results cannot fit
+// is refused before anything is written, with the estimate and the free space; the refusal bound
+// never exceeds the size the file really takes (so a campaign that fits is not refused).
+#include "navmc/config/toml_table.hpp"
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/campaign_runner.hpp"
+#include "navmc/montecarlo/size_estimate.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace navmc::mc {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Dir {
+ public:
+  Dir() : path_(fs::temp_directory_path() / ("navmc_size_estimate_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~Dir() { fs::remove_all(path_); }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::string ci_tiny_text() {
+  std::ifstream in(std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns/ci-tiny.toml");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Campaign variant(const std::string& edit_from, const std::string& edit_to) {
+  std::string text = ci_tiny_text();
+  if (!edit_from.empty()) text.replace(text.find(edit_from), edit_from.size(), edit_to);
+  return parse_campaign_string(text, "ci-tiny-variant.toml", std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
+}
+
+TEST(SizeEstimate, ACampaignThatCannotFitIsRefusedWithTheEstimateAndTheFreeSpaceAndNothingIsWritten) {
+  Dir d;
+  const Campaign c = variant("", "");
+  RunOptions o;
+  o.output_path = d.file("out.h5");
+  o.free_space = [](const std::string&) { return std::uint64_t{20'000}; };
+  try {
+    run_campaign(c, o);
+    ADD_FAILURE() << "ran with 20 kB free";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(o.output_path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("not enough free space"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("20 kB free"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("needs at least"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(fs::exists(o.output_path));
+  EXPECT_FALSE(fs::exists(o.output_path + ".lock"));
+}
+
+// For several layouts: the refusal bound is at most the real file size (a campaign that fits
+// with no byte to spare still runs), and the expected size is within a factor 2 of it.
+TEST(SizeEstimate, TheRefusalBoundNeverExceedsTheRealSize) {
+  Dir d;
+  const std::pair<std::string, std::string> edits[] = {
+      {"", ""},
+      {"store = \"full\"", "store = \"summary\""},
+      {"full_covariance = true", "full_covariance = false"},
+      {"[output]", "[output]\ncompression_level = 0"},
+      {"[output]", "[output]\ncompression_level = 9"},
+      {"runs = 4", "runs = 12"},
+  };
+  int k = 0;
+  for (const auto& [from, to] : edits) {
+    SCOPED_TRACE(from + " -> " + to);
+    const Campaign c = variant(from, to);
+    const SizeEstimate est = estimate_output_size(c, preflight_campaign(c));
+    RunOptions o;
+    o.output_path = d.file("fit" + std::to_string(k++) + ".h5");
+    // Exactly the bound free: must run.
+    o.free_space = [&](const std::string&) { return est.minimum_bytes; };
+    ASSERT_TRUE(run_campaign(c, o).complete);
+    const std::uint64_t real = fs::file_size(o.output_path);
+    EXPECT_LE(est.minimum_bytes, real);
+    EXPECT_GT(est.minimum_bytes, 0u);
+    // Uncompressed chunks are padded to their full epoch length (256-1024 epochs; these runs have
+    // 41), which the estimate does not model.
+    if (to.find("compression_level = 0") == std::string::npos) {
+      EXPECT_LT(est.expected_bytes, 2 * real) << "expected " << est.expected_bytes << ", real " << real;
+      EXPECT_GT(2 * est.expected_bytes, real) << "expected " << est.expected_bytes << ", real " << real;
+    }
+    std::printf("%-45s minimum %10llu  expected %10llu  uncompressed %10llu  real %10llu (ratio %.2f)\n",
+                (from + " -> " + to).c_str(), static_cast<unsigned long long>(est.minimum_bytes),
+                static_cast<unsigned long long>(est.expected_bytes),
+                static_cast<unsigned long long>(est.uncompressed_bytes), static_cast<unsigned long long>(real),
+                static_cast<double>(est.uncompressed_bytes) / static_cast<double>(real));
+  }
+}
+
+}  // namespace
+}  // namespace navmc::mc
