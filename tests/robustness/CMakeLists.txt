@@ -20,6 +20,11 @@ set_tests_properties(robustness_corrupt_file_cli_test PROPERTIES TIMEOUT 120 LAB
 # scripts/test-variants.sh builds a test by a target of the test's name.
 add_custom_target(robustness_corrupt_file_cli_test)
 add_dependencies(robustness_corrupt_file_cli_test robustness_corrupt_file_test)
+# Issue-14 cases met through the command line (spawns navmc): a few seconds.
+add_navmc_test(NAME robustness_cli_test SOURCES cli_robustness_test.cpp
+  LABELS "robustness;cli" LIBS navmc_montecarlo TIMEOUT 120)
+target_compile_definitions(robustness_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
+add_dependencies(robustness_cli_test navmc)
 # Output size estimate and free-space refusal (injected free space): ~3 s.
 add_navmc_test(NAME robustness_size_estimate_test SOURCES size_estimate_test.cpp
   LABELS robustness LIBS navmc_montecarlo TIMEOUT 120)
