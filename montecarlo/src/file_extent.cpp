@@ -96,9 +96,8 @@ std::optional<std::string> truncation_problem(const std::string& path) {
                                                 : fmt::format("superblock (version {})", e.superblock_version),
                        path);
   if (e.size >= e.stored_end || e.open_for_writing) return std::nullopt;
-  return fmt::format("{}: the file is truncated: it is {} of the {} bytes its HDF5 superblock records ({:.1f} %; "
-                     "superblock end-of-file address), so part of its data is missing; HDF5 would read the missing "
-                     "part as zeros, so navmc does not read it. The copy was probably interrupted: copy the complete "
+  return fmt::format("{}: the file is truncated or damaged: it is {} of the {} bytes its HDF5 superblock records ({:.1f} %; "
+                     "superblock end-of-file address), so part of its data is missing and HDF5 cannot open it. The copy was probably interrupted: copy the complete "
                      "file again. If the original is gone, nothing in this copy can be trusted; rerun the campaign "
                      "(`navmc run CAMPAIGN -o {} --force`)",
                      path, e.size, e.stored_end, 100.0 * static_cast<double>(e.size) / static_cast<double>(e.stored_end),

@@ -131,9 +131,9 @@ TEST(InputDigest, ResumeRefusesAChangedGradeFileNamingItAndResumesIdenticallyWhe
   EXPECT_EQ(digest_results_file(ref), digest_results_file(part));
 }
 
-TEST(InputDigest, ResumeRefusesAChangedScenarioFileEvenWhenOnlyTheDigestWouldTell) {
-  // The scenario text is compared too; the digest list must also refuse a file written from
-  // different inputs (here: the stored digest list is edited to stand for another grade file).
+TEST(InputDigest, ResumeRefusesAFileWhoseStoredDigestDiffersFromTheInputNow) {
+  // The stored digest list edited to stand for another grade file: the comparison is against
+  // what the file says, not against a cache of this process.
   Dir d;
   const GradeFileCampaign files(d);
   const Campaign c = parse_campaign_file(files.campaign);

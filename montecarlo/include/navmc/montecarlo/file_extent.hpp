@@ -1,11 +1,10 @@
 #pragma once
 /// @file
 /// Is a results file whole? HDF5's superblock records the file's end-of-file address; a file
-/// shorter than that was cut (a copy interrupted, a disk that filled, a partial download).
-/// HDF5 itself refuses such a file with "truncated file" only when opened plainly: a SWMR reader
-/// skips the check and reads the missing bytes as zeros, which would turn a damaged file into
-/// silently wrong numbers. Readers check here first and report what happened and what can be
-/// recovered.
+/// shorter than that was cut (a copy interrupted, a disk that filled, a partial download). HDF5
+/// refuses such a file with a terse "truncated file: eof = ..., stored_eof = ..." (and a file cut
+/// inside its superblock made navmc's SWMR-first open hang: no answer after 20 s);
+/// readers check here first and say what happened and what can be recovered.
 
 #include <cstdint>
 #include <optional>
