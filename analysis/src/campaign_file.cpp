@@ -307,7 +307,9 @@ CampaignFile::CampaignFile(const std::string& path) : impl_(std::make_unique<Imp
     throw AnalysisInputError(path + ": not an HDF5 file (expected a campaign written by `navmc run`)");
   guarded(path, [&] {
     try {
-      impl_->file = h5::open_file_for_reading(path);
+      // A file no writer has open needs no SWMR read, whose metadata retries would make a
+      // damaged superblock (bad checksum) take minutes to fail; a plain read-only open fails at once.
+      impl_->file = mc::hdf5_extent(path).open_for_writing ? h5::open_file_for_reading(path) : h5::open_file(path, false);
     } catch (const std::runtime_error& e) {
       throw AnalysisInputError(path + ": cannot open the HDF5 file (" + e.what() + ")");
     }

@@ -15,7 +15,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 namespace navmc::robustness {
@@ -149,6 +151,24 @@ TEST(Library, TruncatedFilesAreReportedAsTruncatedWithWhatCanBeRecovered) {
     }
     EXPECT_NE(msg.find("copy"), std::string::npos) << msg;  // what to do about it
   }
+}
+
+// The superblock's checksum damaged (a bit flip in the file's first bytes): refused at once,
+// not after the SWMR reader's metadata retries (over 30 s before).
+TEST(Library, ADamagedSuperblockIsRefusedAtOnce) {
+  const std::string path = (temp_root() / "bad_checksum.h5").string();
+  fs::copy_file(base_file(), path, fs::copy_options::overwrite_existing);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(46);  // inside the superblock checksum (version 3: bytes 44-47)
+    f.put('\x00');
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string msg = analyze_in_process(path, (temp_root() / "bad_checksum_report").string());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("cannot open"), std::string::npos) << msg;
+  EXPECT_LT(seconds, 5.0);
 }
 
 #ifdef NAVMC_EXE
