@@ -102,10 +102,7 @@ void add_run_command(CLI::App& app, CommandAction& action) {
       ro.allow_mixed_builds = opt->allow_mixed_builds;
       ro.stop = &g_stop;
       ro.progress = (!opt->quiet && isatty(STDERR_FILENO)) ? stderr : nullptr;
-      if (!opt->quiet)
-        std::fprintf(stderr, "navmc run: campaign '%s': %zu cells x %u runs%s -> %s\n", campaign.name.c_str(),
-                     campaign.cells.size(), campaign.runs,
-                     ro.selection.all() ? "" : (", shard " + ro.selection.to_string()).c_str(), opt->output.c_str());
+      ro.header = opt->quiet ? nullptr : stderr;  // with the size estimate, once the campaign is checked
       install_stop_handlers();
       const mc::CampaignOutcome out = mc::run_campaign(campaign, ro);
       std::fputs(mc::format_summary(out).c_str(), stdout);

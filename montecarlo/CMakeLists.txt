@@ -2,7 +2,10 @@
 add_library(navmc_montecarlo STATIC
   src/campaign.cpp
   src/factors.cpp
+  src/input_files.cpp
+  src/sha256.cpp
   src/accumulator.cpp
+  src/file_extent.cpp
   src/h5.cpp
   src/h5_attributes.cpp
   src/h5_datasets.cpp
@@ -10,6 +13,7 @@ add_library(navmc_montecarlo STATIC
   src/results_layout.cpp
   src/results_run.cpp
   src/results_resume.cpp
+  src/results_inputs.cpp
   src/results_file.cpp
   src/results_digest.cpp
   src/results_identity.cpp
@@ -19,6 +23,7 @@ add_library(navmc_montecarlo STATIC
   src/results_merge.cpp
   src/results_space.cpp
   src/session_lock.cpp
+  src/size_estimate.cpp
   src/campaign_runner.cpp
   src/matched_model.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")

@@ -3,6 +3,7 @@
 // Private to the montecarlo library.
 
 #include "navmc/montecarlo/h5.hpp"
+#include "navmc/montecarlo/input_files.hpp"
 #include "navmc/montecarlo/results_file.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
 
@@ -99,6 +100,12 @@ RunSelection read_run_selection(const h5::Id& file);
 /// another build unless options.allow_mixed_builds; returns the file's new `mixed_builds`
 /// (empty for one build).
 std::vector<std::string> check_resumable_shard_and_build(const std::string& path, const WriteOptions& options);
+/// Root `input_files` / `input_digests` (results_inputs.cpp).
+void write_input_attrs(const h5::Id& file, const std::vector<InputFile>& inputs);
+/// @throws ConfigError naming the first input file whose digest differs from the one `path`
+/// stores (or the lists when files were added or removed); reads only
+void check_inputs_unchanged(const schema::AttrReader& root, const std::string& path,
+                            const std::vector<InputFile>& inputs);
 
 /// Open `path` for writing (not SWMR), retrying while another process holds HDF5's file lock
 /// (a reader in the middle of opening the file), for up to `wait`. @throws h5::FileLockedError
