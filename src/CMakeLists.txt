@@ -21,6 +21,6 @@ target_link_libraries(navmc_core
   PRIVATE $<BUILD_INTERFACE:navmc_options> $<BUILD_INTERFACE:Random123::Random123>
           $<BUILD_INTERFACE:toml11::toml11>)
 
-foreach(module earth attitude random trajectory imu gnss ins filter run config)
+foreach(module earth attitude random trajectory imu gnss ins filter run config lincov)
   add_subdirectory(${module})
 endforeach()

@@ -19,7 +19,7 @@ target_include_directories(navmc_test_support INTERFACE "${CMAKE_CURRENT_SOURCE_
 target_compile_definitions(navmc_test_support INTERFACE NAVMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(navmc_test_support INTERFACE navmc_options)
 
-foreach(module earth attitude random config trajectory imu gnss ins filter run montecarlo analysis robustness install)
+foreach(module earth attitude random config trajectory imu gnss ins filter run lincov montecarlo analysis robustness install)
   add_subdirectory(${module})
 endforeach()
 

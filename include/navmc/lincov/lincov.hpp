@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// Linear covariance analysis (LinCov) of the navigation filter as configured, along the nominal
+/// (truth) trajectory: one deterministic pass that propagates the second-moment matrix of
+///   z = [eps; u; r]
+///   eps : the filter's estimation error in its own layout (state_layout.hpp: what a Monte Carlo
+///         run records as `error`, x_hat - x, closed loop),
+///   u   : the truth IMU error components the filter does not represent exactly (constant or
+///         Gauss-Markov bias components whose dynamics differ from the filter's bias model,
+///         scale factors, cross-coupling, g-sensitivity), each a scalar with diagonal dynamics,
+///   r   : per satellite and correlated GPS source a unit-variance Gauss-Markov state (the
+///         simulator's own process, gps_error_sources.hpp), present from its first measurement
+///         to its last (LinCov knows the schedule, so dropping it afterwards is exact),
+/// beside the filter's own covariance P_f (Maybeck vol. 1 ch. 6, Gelb ch. 7: covariance
+/// analysis of a suboptimal filter; second moments rather than covariances, so deterministic
+/// terms enter as m m^T and the result is what an ensemble RMS shows).
+///
+/// Dynamics (bias error eps_b = b_hat - b_true, b_true = sum_c b_c, b_c' = -beta_c b_c + w_c,
+/// the filter's estimate b_hat' = -beta_f b_hat):
+///   eps' = F_f eps + F_fu u + G w
+///   eps_b' = -beta_f eps_b + sum_c (beta_c - beta_f) b_c - sum_c w_c
+///   dv'  gets + C_b_e (S_a + M_a) f_ib_b,  psi' gets - C_b_e ((S_g + M_g) omega_ib_b + G_g f_ib_b)
+/// with F_f = filter::error_dynamics() of the filter's configuration; a bias component whose
+/// column (beta_c - beta_f) vanishes needs no u state (its initial value and driving noise go
+/// straight into eps_b). The IMU white noise, bias driving noise and receiver clock noise use the
+/// truth's PSDs (the filter's Q only enters P_f).
+/// Discretisation: once per GPS interval, Phi = I + F T + (F T)^2 / 2 and the third-order Q_d of
+/// process_model.hpp on [eps; noisy u], exact exp(-T / tau) for the diagonal u and r dynamics;
+/// P_f goes through filter::propagate_covariance() with the same linearisation point, so for a
+/// matched model the eps block equals P_f to rounding.
+/// Update: every scalar measurement the filter would process, in its order (tightly coupled:
+/// per satellite pseudorange then rate), with the gain of the filter's own P_f:
+///   K = P_f h^T / (h P_f h^T + R_f),  eps+ = eps - K (h eps + h_r r - v),
+///   C+ = A C A^T + K R_true K^T,  A = I - [K; 0] [h, 0, h_r]
+/// (P_f by the Joseph form). No innovation gating (LinCov has no innovations).
+///
+/// Scope: tightly coupled and INS-only filters with init = "truth" (filter.init = "lsq" and the
+/// loosely coupled filter's least-squares fixes are not modelled: run_lincov() throws).
+/// Plugging in other filter layouts (augmented scale-factor or range-error states): the eps part
+/// is addressed only through state::kStateBlocks offsets, F_f/H/P_f come from the filter's
+/// builders; an augmented layout needs (1) its F_f and its propagate/update of P_f, (2) the
+/// truth counterpart of each new state (the u or r state it estimates, so that eps = x_hat - x
+/// and F_fu gets the filter-model difference), (3) its H columns.
+
+#include "navmc/lincov/nominal.hpp"
+#include "navmc/lincov/source_groups.hpp"
+#include "navmc/run/scenario.hpp"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace navmc::lincov {
+
+/// Second moments at one record epoch of the nominal pass.
+struct LinCovRecord {
+  double t = 0.0;                       ///< (s since run start)
+  std::size_t epoch = 0;                ///< index into NominalPass::epochs
+  Eigen::MatrixXd error_moment;         ///< E[eps eps^T] (n_f x n_f), state_layout units
+  Eigen::MatrixXd filter_covariance;    ///< P_f (n_f x n_f)
+};
+
+struct LinCovResult {
+  int n_states = 17;                    ///< n_f: 17 (tight) or 15 (INS-only)
+  std::vector<LinCovRecord> records;    ///< record epochs of the Monte Carlo runs (same times)
+  int max_augmented_states = 0;         ///< largest dim(u) + dim(r) seen (for reports, bench)
+};
+
+/// Whether LinCov can analyse `s`; the message names the key it does not support.
+std::optional<std::string> lincov_unsupported(const Scenario& s);
+
+/// One LinCov pass over `nominal` of the scenario `s` with the truth sources in `sources` on (the
+/// others contribute nothing; P_f and the gains never depend on it).
+/// @throws std::invalid_argument with lincov_unsupported()'s message
+LinCovResult run_lincov(const Scenario& s, const NominalPass& nominal,
+                        const SourceMask& sources = all_sources(),
+                        const EarthModel& earth = EarthModel::wgs84());
+
+/// NED view of one record (the units and components of EpochRecord: m, m/s, deg; attitude as
+/// roll/pitch/yaw differences, linearised: d(euler) = -J(euler)^-1 C_n_e^T psi with J the
+/// Euler-rate matrix of z-y-x angles).
+struct NedMoments {
+  Eigen::Matrix<double, 9, 9> error;   ///< E[e e^T] of (pos NED, vel NED, roll/pitch/yaw)
+  Eigen::Matrix<double, 9, 9> filter;  ///< the same map applied to P_f
+};
+
+/// The 9 x n_f map from the filter error to (pos NED, vel NED, rpy in deg) at `truth`.
+Eigen::Matrix<double, 9, Eigen::Dynamic> ned_map(const NavState& truth, int n_states,
+                                                 const EarthModel& earth = EarthModel::wgs84());
+NedMoments ned_moments(const LinCovRecord& r, const NavState& truth,
+                       const EarthModel& earth = EarthModel::wgs84());
+
+}  // namespace navmc::lincov

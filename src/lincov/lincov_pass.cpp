@@ -1,0 +1,353 @@
+// One LinCov pass (lincov.hpp): the augmented second-moment recursion beside the filter's P_f.
+#include "navmc/lincov/lincov.hpp"
+
+#include "augmented_state.hpp"
+
+#include "navmc/filter/process_model.hpp"
+#include "navmc/filter/state_layout.hpp"
+#include "navmc/filter/tc_measurement_model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace navmc::lincov {
+
+using detail::TruthDescription;
+using detail::UComponent;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+std::optional<std::string> lincov_unsupported(const Scenario& s) {
+  if (s.coupling == Coupling::kLoose) {
+    return std::string("filter.coupling = \"loose\": LinCov does not model the least-squares fixes "
+                       "of the loosely coupled filter (use \"tight\" or \"ins-only\")");
+  }
+  if (s.init != InitMode::kTruthPlusP0) {
+    return std::string("filter.init = \"lsq\": LinCov needs the initial error drawn from P0 "
+                       "(filter.init = \"truth\")");
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+// A range-error state: one correlated GPS source on one satellite.
+struct RangeSlot {
+  int prn;
+  int source;
+};
+
+class Pass {
+ public:
+  Pass(const Scenario& s, const NominalPass& nom, const SourceMask& mask, const EarthModel& earth)
+      : s_(s), nom_(nom), mask_(mask), earth_(earth), truth_(detail::describe_truth(s)), nf_(truth_.n_f) {
+    for (const UComponent& u : truth_.imu)
+      if (in_u(u)) u_.push_back(u);
+    nu_ = static_cast<int>(u_.size());
+    for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
+      gps_on_[e] = truth_.gps_active[e] && on(detail::gps_group(e));
+      gps_phi_[e] = gps_on_[e] ? std::exp(-nom_.gps_interval / truth_.gps_tau[e]) : 0.0;
+    }
+    initialise();
+  }
+
+  LinCovResult run();
+
+ private:
+  bool on(SourceGroup g) const { return has(mask_, g); }
+  // Whether an IMU component gets a u state in this pass (same order as truth_.imu).
+  bool in_u(const UComponent& u) const {
+    return u.kept && (on(u.random_group) || (u.c.mean != 0.0 && on(SourceGroup::kDeterministicImu)));
+  }
+  int n() const { return static_cast<int>(C_.rows()); }
+  void initialise();
+  void propagate(const NominalInterval& iv);
+  void continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector<int>& sub) const;
+  void update(const NominalEpoch& ep);
+  void scalar_update(const VectorXd& h, double R_f, double R_true);
+  void add_range_states(const NominalEpoch& ep);
+  void drop_range_states(std::int64_t epoch_index);
+
+  const Scenario& s_;
+  const NominalPass& nom_;
+  SourceMask mask_;
+  const EarthModel& earth_;
+  TruthDescription truth_;
+  int nf_;
+  int nu_ = 0;
+  std::vector<UComponent> u_;
+  std::vector<RangeSlot> r_;
+  std::array<bool, kGpsErrorSourceCount> gps_on_{};
+  std::array<double, kGpsErrorSourceCount> gps_phi_{};
+  MatrixXd C_;   // E[z z^T]
+  MatrixXd Pf_;  // filter covariance
+  int max_aug_ = 0;
+};
+
+void Pass::initialise() {
+  const int n0 = nf_ + nu_;
+  C_ = MatrixXd::Zero(n0, n0);
+  const state::StateCov P0 = s_.filter.initial_covariance();
+  Pf_ = P0.topLeftCorner(nf_, nf_);
+  // Initial estimate = truth + error drawn from P0 for position, velocity, attitude and clock.
+  const auto block = [&](SourceGroup g, int off, int size) {
+    if (on(g)) C_.block(off, off, size, size) += P0.block(off, off, size, size);
+  };
+  block(SourceGroup::kInitialPosition, state::kPos, 3);
+  block(SourceGroup::kInitialVelocity, state::kVel, 3);
+  block(SourceGroup::kInitialAttitude, state::kAtt, 3);
+  if (nf_ == state::kNx) block(SourceGroup::kInitialClock, state::kClkBias, 2);
+  // Bias estimates start at 0: eps_b(0) = -b_true(0). Random parts per group, then the
+  // deterministic means as one outer product (they have cross moments).
+  VectorXd m = VectorXd::Zero(n0);
+  bool any_mean = false;
+  int slot = nf_;
+  for (const UComponent& u : truth_.imu) {
+    const bool bias = u.c.kind == ImuComponentKind::kBiasConstant ||
+                      u.c.kind == ImuComponentKind::kBiasGaussMarkov ||
+                      u.c.kind == ImuComponentKind::kBiasRandomWalk;
+    const bool in_u = this->in_u(u);
+    const double var = on(u.random_group) ? u.c.variance : 0.0;
+    const double mean = on(SourceGroup::kDeterministicImu) ? u.c.mean : 0.0;
+    if (bias) C_(u.eps_row, u.eps_row) += var;
+    if (bias && mean != 0.0) {
+      m(u.eps_row) -= mean;
+      any_mean = true;
+    }
+    if (in_u) {
+      C_(slot, slot) += var;
+      if (bias) {
+        C_(u.eps_row, slot) -= var;
+        C_(slot, u.eps_row) -= var;
+      }
+      if (mean != 0.0) {
+        m(slot) = mean;
+        any_mean = true;
+      }
+      ++slot;
+    }
+  }
+  if (any_mean) C_ += m * m.transpose();
+}
+
+// Continuous process noise of [eps; noisy u]: `sub` lists the z indices of that sub-system.
+void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector<int>& sub) const {
+  sub.clear();
+  for (int i = 0; i < nf_; ++i) sub.push_back(i);
+  std::vector<int> u_pos(static_cast<std::size_t>(nu_), -1);
+  for (int j = 0; j < nu_; ++j) {
+    const UComponent& u = u_[static_cast<std::size_t>(j)];
+    if (u.c.driving_psd > 0.0 && on(u.random_group)) {
+      u_pos[static_cast<std::size_t>(j)] = static_cast<int>(sub.size());
+      sub.push_back(nf_ + j);
+    }
+  }
+  const int ns = static_cast<int>(sub.size());
+  Qc = MatrixXd::Zero(ns, ns);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Eigen::Matrix3d CC = iv.sum_CC_dt[i] / iv.T;
+    if (on(SourceGroup::kAccelWhite)) Qc.block<3, 3>(state::kVel, state::kVel) += truth_.accel_white_psd(static_cast<int>(i)) * CC;
+    if (on(SourceGroup::kGyroWhite)) Qc.block<3, 3>(state::kAtt, state::kAtt) += truth_.gyro_white_psd(static_cast<int>(i)) * CC;
+  }
+  if (nf_ == state::kNx && on(SourceGroup::kReceiverClock)) {
+    Qc(state::kClkBias, state::kClkBias) = truth_.clock_sf;
+    Qc(state::kClkDrift, state::kClkDrift) = truth_.clock_sg;
+  }
+  // Bias driving noise w_c enters b_c with +1 and eps_b with -1.
+  for (const UComponent& u : truth_.imu) {
+    if (!(u.c.driving_psd > 0.0) || !on(u.random_group)) continue;
+    Qc(u.eps_row, u.eps_row) += u.c.driving_psd;
+  }
+  for (int j = 0; j < nu_; ++j) {
+    const int p = u_pos[static_cast<std::size_t>(j)];
+    if (p < 0) continue;
+    const UComponent& u = u_[static_cast<std::size_t>(j)];
+    Qc(p, p) += u.c.driving_psd;
+    Qc(u.eps_row, p) -= u.c.driving_psd;
+    Qc(p, u.eps_row) -= u.c.driving_psd;
+  }
+}
+
+void Pass::propagate(const NominalInterval& iv) {
+  const double T = iv.T;
+  if (!(T > 0.0)) return;
+  // Filter covariance: the filter's own block-structured propagation.
+  if (nf_ == state::kNx) {
+    state::StateCov P = Pf_;
+    filter::propagate_covariance<state::kNx>(s_.filter, earth_, iv.lp, T, P);
+    Pf_ = P;
+  } else {
+    Eigen::Matrix<double, state::kNxInertial, state::kNxInertial> P = Pf_;
+    filter::propagate_covariance<state::kNxInertial>(s_.filter, earth_, iv.lp, T, P);
+    Pf_ = P;
+  }
+  const MatrixXd F = filter::error_dynamics(s_.filter, earth_, iv.lp).topLeftCorner(nf_, nf_);
+  const MatrixXd FT = F * T;
+  const MatrixXd Phi_f = MatrixXd::Identity(nf_, nf_) + FT + 0.5 * FT * FT;
+  // F_fu and the u dynamics.
+  MatrixXd F_fu = MatrixXd::Zero(nf_, nu_);
+  VectorXd beta(nu_), d(n() - nf_);
+  for (int j = 0; j < nu_; ++j) {
+    const UComponent& u = u_[static_cast<std::size_t>(j)];
+    beta(j) = u.c.beta;
+    d(j) = std::exp(-u.c.beta * T);
+    switch (u.c.kind) {
+      case ImuComponentKind::kBiasConstant:
+      case ImuComponentKind::kBiasGaussMarkov:
+      case ImuComponentKind::kBiasRandomWalk: F_fu(u.eps_row, j) = u.coupling; break;
+      case ImuComponentKind::kGSensitivity:
+        F_fu.block<3, 1>(state::kAtt, j) = -iv.sum_C_dv.col(3 * u.c.row + u.c.col) / T;
+        break;
+      default: {
+        const auto& S = u.c.triad == ImuTriad::kAccel ? iv.sum_C_dv : iv.sum_C_dtheta;
+        F_fu.block<3, 1>(u.eps_row, j) = u.coupling * S.col(3 * u.c.row + u.c.col) / T;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < r_.size(); ++k) d(nu_ + static_cast<int>(k)) = gps_phi_[static_cast<std::size_t>(r_[k].source)];
+  const MatrixXd Phi_fu = F_fu * T + 0.5 * T * T * (F * F_fu - F_fu * beta.asDiagonal());
+
+  // Phi C Phi^T on the block structure: eps rows mix, u and r rows scale.
+  const int nz = n();
+  MatrixXd Re = Phi_f * C_.topRows(nf_);
+  if (nu_ > 0) Re.noalias() += Phi_fu * C_.middleRows(nf_, nu_);
+  MatrixXd Cee = Re.leftCols(nf_) * Phi_f.transpose();
+  if (nu_ > 0) Cee.noalias() += Re.middleCols(nf_, nu_) * Phi_fu.transpose();
+  for (int j = nf_; j < nz; ++j) Re.col(j) *= d(j - nf_);
+  C_.bottomRightCorner(nz - nf_, nz - nf_) = d.asDiagonal() * C_.bottomRightCorner(nz - nf_, nz - nf_) * d.asDiagonal();
+  C_.topRows(nf_) = Re;
+  C_.topLeftCorner(nf_, nf_) = 0.5 * (Cee + Cee.transpose());
+  C_.bottomLeftCorner(nz - nf_, nf_) = Re.rightCols(nz - nf_).transpose();
+
+  // Q_d on [eps; noisy u] (third-order Taylor of the Van Loan integral, process_model.hpp).
+  MatrixXd Qc;
+  std::vector<int> sub;
+  continuous_noise(iv, Qc, sub);
+  const int ns = static_cast<int>(sub.size());
+  MatrixXd Fs = MatrixXd::Zero(ns, ns);
+  for (int a = 0; a < ns; ++a)
+    for (int b = 0; b < ns; ++b) {
+      const int za = sub[static_cast<std::size_t>(a)], zb = sub[static_cast<std::size_t>(b)];
+      if (za < nf_ && zb < nf_) Fs(a, b) = F(za, zb);
+      else if (za < nf_) Fs(a, b) = F_fu(za, zb - nf_);
+      else if (za == zb) Fs(a, b) = -beta(za - nf_);
+    }
+  const MatrixXd A = Fs * Qc + Qc * Fs.transpose();
+  MatrixXd Qd = Qc * T + A * (T * T / 2.0) + (Fs * A + A * Fs.transpose()) * (T * T * T / 6.0);
+  Qd = 0.5 * (Qd + Qd.transpose()).eval();
+  for (int a = 0; a < ns; ++a)
+    for (int b = 0; b < ns; ++b) C_(sub[static_cast<std::size_t>(a)], sub[static_cast<std::size_t>(b)]) += Qd(a, b);
+  for (std::size_t k = 0; k < r_.size(); ++k) {
+    const double phi = gps_phi_[static_cast<std::size_t>(r_[k].source)];
+    C_(nf_ + nu_ + static_cast<int>(k), nf_ + nu_ + static_cast<int>(k)) += 1.0 - phi * phi;
+  }
+}
+
+void Pass::add_range_states(const NominalEpoch& ep) {
+  for (const NominalSatellite& s : ep.sats)
+    for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
+      if (!gps_on_[e]) continue;
+      bool found = false;
+      for (const RangeSlot& r : r_) found = found || (r.prn == s.obs.prn && r.source == static_cast<int>(e));
+      if (found) continue;
+      // First measurement of this satellite's process: stationary, independent of everything.
+      const int k = n();
+      C_.conservativeResize(k + 1, k + 1);
+      C_.row(k).setZero();
+      C_.col(k).setZero();
+      C_(k, k) = 1.0;
+      r_.push_back({s.obs.prn, static_cast<int>(e)});
+    }
+}
+
+void Pass::drop_range_states(std::int64_t epoch_index) {
+  std::vector<int> keep;
+  std::vector<RangeSlot> kept;
+  for (int i = 0; i < nf_ + nu_; ++i) keep.push_back(i);
+  for (std::size_t k = 0; k < r_.size(); ++k) {
+    if (nom_.last_observed[static_cast<std::size_t>(r_[k].prn)] > epoch_index) {
+      keep.push_back(nf_ + nu_ + static_cast<int>(k));
+      kept.push_back(r_[k]);
+    }
+  }
+  if (kept.size() == r_.size()) return;
+  C_ = C_(keep, keep).eval();
+  r_ = std::move(kept);
+}
+
+void Pass::scalar_update(const VectorXd& h, double R_f, double R_true) {
+  // Filter: gain from its own P_f, Joseph form.
+  const VectorXd hf = h.head(nf_);
+  const VectorXd Ph = Pf_ * hf;
+  const double S = hf.dot(Ph) + R_f;
+  const VectorXd K = Ph / S;
+  MatrixXd IKH = MatrixXd::Identity(nf_, nf_) - K * hf.transpose();
+  Pf_ = IKH * Pf_ * IKH.transpose() + R_f * K * K.transpose();
+  Pf_ = 0.5 * (Pf_ + Pf_.transpose()).eval();
+  // Truth: C+ = A C A^T + K R_true K^T with A = I - [K; 0] h (rank one, eps rows/columns only).
+  const VectorXd g = C_ * h;
+  const double s = h.dot(g);
+  C_.topRows(nf_).noalias() -= K * g.transpose();
+  C_.leftCols(nf_).noalias() -= g * K.transpose();
+  C_.topLeftCorner(nf_, nf_).noalias() += (s + R_true) * K * K.transpose();
+}
+
+void Pass::update(const NominalEpoch& ep) {
+  if (ep.sats.empty() || nf_ != state::kNx) return;
+  add_range_states(ep);
+  const bool rate = s_.filter.use_pseudorange_rate;
+  const bool track = on(SourceGroup::kTracking);
+  const filter::ClockState no_clock{};
+  VectorXd h = VectorXd::Zero(n());
+  for (const NominalSatellite& sat : ep.sats) {
+    const filter::SatellitePrediction p = filter::predict_satellite(sat.obs, ep.truth, no_clock);
+    h.setZero();
+    h.head(nf_) = p.H_pseudorange.transpose();
+    // z = h(x_hat) - rho contains -(sign F sigma x) of every correlated source.
+    for (std::size_t k = 0; k < r_.size(); ++k)
+      if (r_[k].prn == sat.obs.prn)
+        h(nf_ + nu_ + static_cast<int>(k)) = -sat.slant[static_cast<std::size_t>(r_[k].source)];
+    const double Rf = sat.obs.sigma_pseudorange * sat.obs.sigma_pseudorange * s_.filter.pseudorange_variance_scale;
+    scalar_update(h, Rf, track ? sat.tracking_var_rho : 0.0);
+    if (rate) {
+      h.setZero();
+      h.head(nf_) = p.H_pseudorange_rate.transpose();
+      const double Rr = sat.obs.sigma_pseudorange_rate * sat.obs.sigma_pseudorange_rate *
+                        s_.filter.pseudorange_rate_variance_scale;
+      scalar_update(h, Rr, track ? sat.tracking_var_rate : 0.0);
+    }
+  }
+  C_ = 0.5 * (C_ + C_.transpose()).eval();
+  max_aug_ = std::max(max_aug_, n() - nf_);
+  drop_range_states(ep.index);
+}
+
+LinCovResult Pass::run() {
+  LinCovResult res;
+  res.n_states = nf_;
+  for (std::size_t i = 0; i < nom_.epochs.size(); ++i) {
+    const NominalEpoch& ep = nom_.epochs[i];
+    propagate(ep.interval);
+    update(ep);
+    if (ep.record) {
+      LinCovRecord r;
+      r.t = ep.t;
+      r.epoch = i;
+      r.error_moment = C_.topLeftCorner(nf_, nf_);
+      r.filter_covariance = Pf_;
+      res.records.push_back(std::move(r));
+    }
+  }
+  res.max_augmented_states = std::max(max_aug_, nu_);
+  return res;
+}
+
+}  // namespace
+
+LinCovResult run_lincov(const Scenario& s, const NominalPass& nominal, const SourceMask& sources,
+                        const EarthModel& earth) {
+  if (auto m = lincov_unsupported(s)) throw std::invalid_argument("lincov: " + *m);
+  return Pass(s, nominal, sources, earth).run();
+}
+
+}  // namespace navmc::lincov

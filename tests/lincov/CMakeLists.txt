@@ -1,0 +1,3 @@
+add_navmc_test(NAME lincov_model_test SOURCES model_test.cpp)
+add_navmc_test(NAME lincov_matched_test SOURCES matched_test.cpp LABELS consistency
+               LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
