@@ -21,5 +21,7 @@ void add_characterize_command(CLI::App& app, CommandAction& action);  // cmd_cha
 void add_export_rinex_command(CLI::App& app, CommandAction& action);  // cmd_export_rinex.cpp
 void add_analyze_command(CLI::App& app, CommandAction& action);       // cmd_analyze.cpp
 void add_check_command(CLI::App& app, CommandAction& action);         // cmd_analyze.cpp
+void add_lincov_command(CLI::App& app, CommandAction& action);        // cmd_lincov.cpp
+void add_budget_command(CLI::App& app, CommandAction& action);        // cmd_budget.cpp
 
 }  // namespace navmc::app

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   navmc::app::add_check_command(app, action);
   navmc::app::add_characterize_command(app, action);
   navmc::app::add_export_rinex_command(app, action);
+  navmc::app::add_lincov_command(app, action);
+  navmc::app::add_budget_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -14,7 +14,8 @@ add_library(navmc_montecarlo STATIC
   src/results_digest.cpp
   src/session_lock.cpp
   src/campaign_runner.cpp
-  src/matched_model.cpp)
+  src/matched_model.cpp
+  src/lincov_output.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
 target_link_libraries(navmc_montecarlo PUBLIC navmc::core TBB::tbb PRIVATE $<BUILD_INTERFACE:navmc_options>)
 if(TARGET HDF5::HDF5)

@@ -1,0 +1,122 @@
+#include "navmc/montecarlo/lincov_output.hpp"
+
+#include "navmc/lincov/sampling_band.hpp"
+#include "navmc/montecarlo/results_schema.hpp"
+#include "navmc/run/run_record.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace navmc::mc {
+
+namespace {
+
+h5::Id dataset(const h5::Id& g, const std::string& name, std::vector<hsize_t> dims) {
+  h5::DatasetSpec spec;
+  spec.dims = dims;
+  spec.chunk = dims;
+  spec.chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], 1024));
+  for (hsize_t& d : spec.chunk) d = std::max<hsize_t>(d, 1);
+  spec.deflate = 1;
+  return h5::create_dataset(g, name, spec);
+}
+
+void put(const h5::Id& g, const std::string& name, const std::vector<double>& data, std::vector<hsize_t> dims) {
+  const h5::Id d = dataset(g, name, dims);
+  if (dims[0] == 0) return;
+  h5::write(d, std::vector<hsize_t>(dims.size(), 0), dims, data.data());
+}
+
+}  // namespace
+
+LinCovNed lincov_ned(const lincov::NominalPass& nominal, const lincov::LinCovResult& result) {
+  LinCovNed out;
+  for (const lincov::LinCovRecord& r : result.records) {
+    const lincov::NedMoments m = lincov::ned_moments(r, nominal.epochs[r.epoch].truth);
+    std::array<double, 9> a{}, b{};
+    for (int c = 0; c < 9; ++c) {
+      a[static_cast<std::size_t>(c)] = std::sqrt(std::max(m.error(c, c), 0.0));
+      b[static_cast<std::size_t>(c)] = std::sqrt(std::max(m.filter(c, c), 0.0));
+    }
+    out.t.push_back(r.t);
+    out.rms.push_back(a);
+    out.sigma.push_back(b);
+  }
+  return out;
+}
+
+void write_lincov_group(const h5::Id& parent, const std::string& name, const Scenario& scenario,
+                        const lincov::NominalPass& nominal, const lincov::LinCovResult& result,
+                        const LinCovOutputOptions& options) {
+  const h5::Id g = h5::create_group(parent, name);
+  const auto K = static_cast<hsize_t>(result.records.size());
+  const auto n = static_cast<hsize_t>(result.n_states);
+  std::vector<double> t, moment, cov, rms, sigma;
+  for (const lincov::LinCovRecord& r : result.records) {
+    t.push_back(r.t);
+    for (hsize_t i = 0; i < n; ++i) {
+      const auto ii = static_cast<Eigen::Index>(i);
+      rms.push_back(std::sqrt(std::max(r.error_moment(ii, ii), 0.0)));
+      sigma.push_back(std::sqrt(std::max(r.filter_covariance(ii, ii), 0.0)));
+      for (hsize_t j = 0; j < n; ++j) {
+        moment.push_back(r.error_moment(ii, static_cast<Eigen::Index>(j)));
+        cov.push_back(r.filter_covariance(ii, static_cast<Eigen::Index>(j)));
+      }
+    }
+  }
+  const LinCovNed ned = lincov_ned(nominal, result);
+  std::vector<double> ned_rms, ned_sigma, lo, hi;
+  for (std::size_t k = 0; k < ned.t.size(); ++k)
+    for (std::size_t c = 0; c < 9; ++c) {
+      ned_rms.push_back(ned.rms[k][c]);
+      ned_sigma.push_back(ned.sigma[k][c]);
+      if (options.runs_equivalent > 0) {
+        const lincov::RmsBand b = lincov::rms_band(ned.rms[k][c], options.runs_equivalent, options.band_alpha);
+        lo.push_back(b.lo);
+        hi.push_back(b.hi);
+      }
+    }
+  put(g, "time", t, {K});
+  put(g, "error_moment", moment, {K, n, n});
+  put(g, "filter_covariance", cov, {K, n, n});
+  put(g, "rms", rms, {K, n});
+  put(g, "sigma", sigma, {K, n});
+  put(g, "ned_rms", ned_rms, {K, 9});
+  put(g, "ned_sigma", ned_sigma, {K, 9});
+  if (options.runs_equivalent > 0) {
+    put(g, "ned_rms_band_lo", lo, {K, 9});
+    put(g, "ned_rms_band_hi", hi, {K, 9});
+    h5::write_attr(g, "runs_equivalent", static_cast<std::int64_t>(options.runs_equivalent));
+    h5::write_attr(g, "band_alpha", options.band_alpha);
+  }
+  std::vector<std::string> names, units, ned_names, ned_units;
+  for (hsize_t i = 0; i < n; ++i) {
+    names.emplace_back(state::kStateNames[i]);
+    units.emplace_back(state::kStateUnits[i]);
+  }
+  for (std::size_t c = 0; c < 9; ++c) {
+    ned_names.emplace_back(kNedComponentNames[c]);
+    ned_units.emplace_back(kNedComponentUnits[c]);
+  }
+  h5::write_attr(g, "state_names", names);
+  h5::write_attr(g, "state_units", units);
+  h5::write_attr(g, "ned_names", ned_names);
+  h5::write_attr(g, "ned_units", ned_units);
+  h5::write_attr(g, "n_states", static_cast<std::int64_t>(result.n_states));
+  h5::write_attr(g, "coupling", to_string(scenario.coupling));
+  h5::write_attr(g, "max_augmented_states", static_cast<std::int64_t>(result.max_augmented_states));
+  h5::write_attr(g, "gps_selection", "run 0 realisation (random outage selections and dropouts)");
+}
+
+void write_lincov_file(const std::string& path, const Scenario& scenario, const lincov::NominalPass& nominal,
+                       const lincov::LinCovResult& result, const LinCovOutputOptions& options) {
+  const h5::Id f = h5::create_file(path);
+  h5::write_attr(f, "format", kLinCovFormatName);
+  h5::write_attr(f, "format_version", std::vector<std::int64_t>{schema::kFormatMajor, schema::kFormatMinor});
+  h5::write_attr(f, "scenario", scenario.name);
+  h5::write_attr_u64(f, "seed", scenario.seed);
+  write_lincov_group(f, "lincov", scenario, nominal, result, options);
+  h5::flush(f);
+}
+
+}  // namespace navmc::mc
