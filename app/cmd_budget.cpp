@@ -3,6 +3,7 @@
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "output_policy.hpp"
+#include "scenario_source.hpp"
 
 #include "navmc/config/python_script.hpp"
 #include "navmc/lincov/budget.hpp"
@@ -152,6 +153,7 @@ std::string make_figure(const std::string& python, const std::filesystem::path& 
 void add_budget_command(CLI::App& app, CommandAction& action) {
   struct Options {
     std::string scenario_file;
+    std::string cell;
     std::string out_dir;
     std::vector<double> at_s;
     bool force = false;
@@ -163,6 +165,7 @@ void add_budget_command(CLI::App& app, CommandAction& action) {
   sub->footer(kBudgetHelp);
   sub->add_option("scenario", opt->scenario_file, "Scenario TOML file (default: the built-in 6-minute flight)")
       ->check(CLI::ExistingFile);
+  sub->add_option("--cell", opt->cell, "Treat the file as a campaign and analyse this cell (its name as `navmc run` prints it, e.g. \"outage_s=60\")");
   sub->add_option("-o,--output", opt->out_dir, "Output directory")->required();
   sub->add_option("--at-s", opt->at_s, "Extra evaluation times (s since run start)");
   sub->add_flag("--force", opt->force, "Overwrite report.md / summary.json in DIR");
@@ -172,7 +175,7 @@ void add_budget_command(CLI::App& app, CommandAction& action) {
     action = [opt] {
       const std::filesystem::path dir(opt->out_dir);
       prepare_result_directory(dir, {"report.md", "summary.json"}, opt->force, "-o");
-      const Scenario sc = opt->scenario_file.empty() ? default_scenario() : parse_scenario_file(opt->scenario_file);
+      const Scenario sc = load_scenario_or_cell(opt->scenario_file, opt->cell);
       if (auto m = lincov::lincov_unsupported(sc)) throw ConfigError("scenario '" + sc.name + "': " + *m);
       const auto t0 = std::chrono::steady_clock::now();
       const PreparedScenario prep = prepare_scenario(sc);

@@ -3,6 +3,7 @@
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "output_policy.hpp"
+#include "scenario_source.hpp"
 
 #include "navmc/lincov/lincov.hpp"
 #include "navmc/montecarlo/lincov_output.hpp"
@@ -45,6 +46,7 @@ Exit codes: 0 written; 2 bad scenario, unsupported filter or command line; 1 run
 void add_lincov_command(CLI::App& app, CommandAction& action) {
   struct Options {
     std::string scenario_file;
+    std::string cell;
     std::string output;
     long long runs_equivalent = 0;
     double band_alpha = 0.05;
@@ -56,6 +58,7 @@ void add_lincov_command(CLI::App& app, CommandAction& action) {
   sub->add_option("scenario", opt->scenario_file,
                   "Scenario TOML file (default: the built-in 6-minute flight with a 30 s outage)")
       ->check(CLI::ExistingFile);
+  sub->add_option("--cell", opt->cell, "Treat the file as a campaign and analyse this cell (its name as `navmc run` prints it, e.g. \"outage_s=60\")");
   sub->add_option("-o,--output", opt->output, "Output HDF5 file")->required();
   sub->add_option("--runs-equivalent", opt->runs_equivalent,
                   "Also store the sampling band of an N-run Monte Carlo ensemble RMS (N runs)")
@@ -66,7 +69,7 @@ void add_lincov_command(CLI::App& app, CommandAction& action) {
   sub->callback([opt, &action] {
     action = [opt] {
       check_result_file(opt->output, opt->force, "-o");
-      const Scenario sc = opt->scenario_file.empty() ? default_scenario() : parse_scenario_file(opt->scenario_file);
+      const Scenario sc = load_scenario_or_cell(opt->scenario_file, opt->cell);
       if (auto m = lincov::lincov_unsupported(sc)) throw ConfigError("scenario '" + sc.name + "': " + *m);
       const auto t0 = std::chrono::steady_clock::now();
       const PreparedScenario prep = prepare_scenario(sc);

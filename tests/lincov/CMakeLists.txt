@@ -3,3 +3,21 @@ add_navmc_test(NAME lincov_matched_test SOURCES matched_test.cpp LABELS consiste
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
 add_navmc_test(NAME lincov_mismatch_test SOURCES mismatch_test.cpp LABELS consistency
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
+add_navmc_test(NAME lincov_budget_test SOURCES budget_test.cpp TIMEOUT 120)
+
+# The CLI commands (label cli): --help documents units and outputs; lincov writes its file; budget
+# writes its report; a loosely coupled scenario is refused with exit 2.
+add_test(NAME lincov_cli_help COMMAND $<TARGET_FILE:navmc> lincov --help)
+set_tests_properties(lincov_cli_help PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "ned_rms.*runs-equivalent")
+add_test(NAME budget_cli_help COMMAND $<TARGET_FILE:navmc> budget --help)
+set_tests_properties(budget_cli_help PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "summary.json.*--at-s")
+add_test(NAME lincov_cli_run COMMAND $<TARGET_FILE:navmc> lincov "${PROJECT_SOURCE_DIR}/montecarlo/campaigns/ci-consistency.toml"
+         --cell "r_scale=1" -o "${CMAKE_CURRENT_BINARY_DIR}/lincov-ci.h5" --runs-equivalent 100 --force)
+set_tests_properties(lincov_cli_run PROPERTIES LABELS cli TIMEOUT 60 PASS_REGULAR_EXPRESSION "151 record epochs")
+add_test(NAME budget_cli_run COMMAND $<TARGET_FILE:navmc> budget "${PROJECT_SOURCE_DIR}/montecarlo/campaigns/ci-consistency.toml"
+         --cell "r_scale=1" -o "${CMAKE_CURRENT_BINARY_DIR}/budget-ci" --at-s 50 --no-plots --force)
+set_tests_properties(budget_cli_run PROPERTIES LABELS cli TIMEOUT 60 PASS_REGULAR_EXPRESSION "end of outage 1.*written")
+add_test(NAME lincov_cli_refuses_loose COMMAND $<TARGET_FILE:navmc> lincov
+         "${PROJECT_SOURCE_DIR}/tests/data/lincov-loose.toml" -o "${CMAKE_CURRENT_BINARY_DIR}/loose.h5" --force)
+set_tests_properties(lincov_cli_refuses_loose PROPERTIES LABELS cli
+                     PASS_REGULAR_EXPRESSION "configuration error: scenario 'lincov-loose': filter.coupling = .loose.")
