@@ -4,7 +4,8 @@ add_executable(navmc_bench
   filter_bench.cpp
   simulation_bench.cpp
   trajectory_bench.cpp
-  campaign_bench.cpp)
+  campaign_bench.cpp
+  lincov_bench.cpp)
 target_link_libraries(navmc_bench PRIVATE navmc::core TBB::tbb benchmark::benchmark_main
   navmc_options)
 # The dense textbook reference lives with the filter tests and exists only when they are built.

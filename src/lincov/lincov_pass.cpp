@@ -276,13 +276,13 @@ void Pass::drop_range_states(std::int64_t epoch_index) {
 }
 
 void Pass::scalar_update(const VectorXd& h, double R_f, double R_true) {
-  // Filter: gain from its own P_f, Joseph form.
+  // Filter: gain from its own P_f. With the filter's own gain, the Joseph form it uses equals
+  // P - K (Ph)^T - (Ph) K^T + (S) K K^T = P - Ph Ph^T / S (algebraically; rank one here).
   const VectorXd hf = h.head(nf_);
   const VectorXd Ph = Pf_ * hf;
   const double S = hf.dot(Ph) + R_f;
   const VectorXd K = Ph / S;
-  MatrixXd IKH = MatrixXd::Identity(nf_, nf_) - K * hf.transpose();
-  Pf_ = IKH * Pf_ * IKH.transpose() + R_f * K * K.transpose();
+  Pf_.noalias() -= Ph * K.transpose();
   Pf_ = 0.5 * (Pf_ + Pf_.transpose()).eval();
   // Truth: C+ = A C A^T + K R_true K^T with A = I - [K; 0] h (rank one, eps rows/columns only).
   const VectorXd g = C_ * h;

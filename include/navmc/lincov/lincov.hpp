@@ -32,7 +32,8 @@
 /// per satellite pseudorange then rate), with the gain of the filter's own P_f:
 ///   K = P_f h^T / (h P_f h^T + R_f),  eps+ = eps - K (h eps + h_r r - v),
 ///   C+ = A C A^T + K R_true K^T,  A = I - [K; 0] [h, 0, h_r]
-/// (P_f by the Joseph form). No innovation gating (LinCov has no innovations).
+/// (P_f by the rank-one form P - P h^T h P / S, equal to the filter's Joseph form for its own gain). No
+/// innovation gating (LinCov has no innovations).
 ///
 /// Scope: tightly coupled and INS-only filters with init = "truth" (filter.init = "lsq" and the
 /// loosely coupled filter's least-squares fixes are not modelled: run_lincov() throws).
