@@ -27,7 +27,8 @@ add_library(navmc_analysis STATIC
   src/report_figures.cpp
   src/report_markdown.cpp
   src/report_cell_markdown.cpp
-  src/report.cpp)
+  src/report.cpp
+  src/lincov_comparison.cpp)
 target_include_directories(navmc_analysis PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
 # nlohmann/json is header-only and used only inside report_json.cpp: build-only, not exported.
 target_link_libraries(navmc_analysis PUBLIC navmc::core PRIVATE navmc_montecarlo $<BUILD_INTERFACE:navmc_options>

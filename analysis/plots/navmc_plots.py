@@ -134,6 +134,8 @@ def plot_envelopes(out_dir, g, cell, run):
     err = g["error"][run, :, :] if "error" in g else None
     sig = g["sigma"][run, :, :] if "sigma" in g else None
     groups = [gr for gr in GROUPS if max(gr[1]) < n_states]
+    # [output] lincov: LinCov's true-error RMS per state (what an infinite ensemble would show).
+    lc = g["lincov"] if "lincov" in g and "rms" in g["lincov"] else None
     fig, axes = plt.subplots(len(groups), 3, figsize=(13, 2.3 * len(groups)), sharex=True, squeeze=False)
     for r, (name, idx, scale, unit, labels) in enumerate(groups):
         for c in range(3):
@@ -148,6 +150,10 @@ def plot_envelopes(out_dir, g, cell, run):
             ax.fill_between(t, m - 3 * s, m + 3 * s, color="tab:blue", alpha=0.25, label="ensemble mean ±3σ")
             ax.plot(t, 3 * f, "r--", lw=0.8, label="filter ±3σ (mean)")
             ax.plot(t, -3 * f, "r--", lw=0.8)
+            if lc is not None:
+                lt, lr = lc["time"][:], lc["rms"][:, j] / sc
+                ax.plot(lt, 3 * lr, "g:", lw=1.0, label="LinCov ±3 RMS")
+                ax.plot(lt, -3 * lr, "g:", lw=1.0)
             if err is not None:
                 ax.plot(t[: err.shape[0]], err[:, j] / sc, "k-", lw=0.6, label=f"run {run}")
             u = unit if name != "clock" else ("m" if j == 15 else "m/s")

@@ -2,6 +2,8 @@
 // Li-Zhao credibility, the verdict, outage statistics and the cell's figures.
 #include "report_parts.hpp"
 
+#include "navmc/analysis/lincov_comparison.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -242,7 +244,7 @@ std::string figures(const ReportContext& ctx, const CellAnalysis& a) {
 
 std::string cell_markdown(const ReportContext& ctx, const CellAnalysis& a) {
   return description(a) + accuracy(a) + consistency(a) + state_table(a) + credibility(a) + verdict(a) +
-         outage(a, ctx.opt) + figures(ctx, a);
+         outage(a, ctx.opt) + lincov_markdown(compare_with_lincov(ctx.file, a.info, ctx.opt.alpha)) + figures(ctx, a);
 }
 
 }  // namespace navmc::analysis::detail

@@ -185,6 +185,7 @@ void parse_output(const TomlTable& t, OutputOptions& o) {
   o.compression_level = static_cast<int>(level);
   o.innovations = t.get_bool("innovations", o.innovations);
   o.exclude_large_error_runs = t.get_bool("exclude_large_error_runs", o.exclude_large_error_runs);
+  o.lincov = t.get_bool("lincov", o.lincov);
   const long long k = t.get_int("trajectory_runs", o.trajectory_runs);
   if (k < 0 || k > std::numeric_limits<int>::max())
     t.fail("trajectory_runs", "must be >= 0 (runs per cell whose truth and estimate are stored; 0 disables)");

@@ -108,6 +108,17 @@ void write_lincov_group(const h5::Id& parent, const std::string& name, const Sce
   h5::write_attr(g, "gps_selection", "run 0 realisation (random outage selections and dropouts)");
 }
 
+void write_cell_lincov(const h5::Id& cell_group, const Scenario& cell_scenario) {
+  if (auto m = lincov::lincov_unsupported(cell_scenario)) {
+    const h5::Id g = h5::create_group(cell_group, "lincov");
+    h5::write_attr(g, "unsupported", *m);
+    return;
+  }
+  const PreparedScenario prep = prepare_scenario(cell_scenario);
+  const lincov::NominalPass nom = lincov::build_nominal(prep);
+  write_lincov_group(cell_group, "lincov", prep.scenario, nom, lincov::run_lincov(prep.scenario, nom), {});
+}
+
 void write_lincov_file(const std::string& path, const Scenario& scenario, const lincov::NominalPass& nominal,
                        const lincov::LinCovResult& result, const LinCovOutputOptions& options) {
   const h5::Id f = h5::create_file(path);

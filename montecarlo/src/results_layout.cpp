@@ -1,5 +1,6 @@
 // Results writer, part 1: the layout of a new file (groups, datasets, attributes) as
 // results_schema.hpp and montecarlo/SCHEMA.md define it.
+#include "navmc/montecarlo/lincov_output.hpp"
 #include "navmc/montecarlo/matched_model.hpp"
 #include "navmc/version.hpp"
 #include "results_writer_impl.hpp"
@@ -285,6 +286,7 @@ void ResultsWriter::Impl::create_layout(const SessionInfo& session) {
     const h5::Id stats = h5::create_group(g, schema::kStatsGroup);
     for (const DatasetDef& d : schema::cell_datasets())
       if (stored_in(d, cell_spec)) create_cell_dataset(g, d, c.runs, showcase_runs(), deflate);
+    if (c.output.lincov) write_cell_lincov(g, cell_spec.scenario);
   }
 }
 

@@ -92,6 +92,9 @@ struct OutputOptions {
   /// error is a result, and dropping it biases every RMS towards the survivors. When on, the file
   /// records it and the report counts the excluded runs beside each statistic.
   bool exclude_large_error_runs = false;
+  /// `lincov`: store each cell's LinCov prediction (lincov/lincov.hpp) in `cells/cell_NNNN/lincov`
+  /// when the file is created; `navmc analyze` then compares the ensemble RMS with it.
+  bool lincov = false;
 
   /// Message naming the `[output]` key that is out of range, if any.
   std::optional<std::string> validate() const;

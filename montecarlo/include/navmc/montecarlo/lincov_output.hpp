@@ -31,6 +31,11 @@ struct LinCovNed {
 };
 LinCovNed lincov_ned(const lincov::NominalPass& nominal, const lincov::LinCovResult& result);
 
+/// `[output] lincov`: compute the LinCov prediction of `cell_scenario` and write it as group
+/// `lincov` of the cell group; a scenario LinCov does not support gets the group with only its
+/// `unsupported` attribute (the reason).
+void write_cell_lincov(const h5::Id& cell_group, const Scenario& cell_scenario);
+
 /// Root format of a `navmc lincov` file.
 inline constexpr const char* kLinCovFormatName = "navmc-lincov";
 

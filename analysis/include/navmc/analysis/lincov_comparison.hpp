@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// Ensemble RMS against the LinCov prediction of a cell (`[output] lincov`, SCHEMA.md "LinCov
+/// group"): per NED component and record epoch the ratio ensemble RMS / LinCov RMS and its
+/// chi-square sampling band (N RMS^2 / sigma^2 ~ chi-square(N), N the runs in the statistics,
+/// two-sided, Bonferroni over every epoch and the 9 components at family-wise level alpha).
+/// Agreement checks both; a ratio outside the band is reported as a nonlinearity diagnostic
+/// (LinCov linearises about the truth, the filter about its estimate; large attitude errors,
+/// long outages with a MEMS IMU) or a model error, never as a filter inconsistency.
+/// The same test on the filter's own sigma (what it believes) is reported beside it.
+
+#include "navmc/analysis/campaign_file.hpp"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace navmc::analysis {
+
+/// One block of consecutive record epochs.
+struct LinCovBlock {
+  double t0 = 0.0, t1 = 0.0;                 ///< first and last epoch (s)
+  std::array<double, 9> ratio_min{}, ratio_max{};  ///< ensemble / LinCov RMS over the block
+  std::array<int, 9> outside{};              ///< epochs outside the band
+};
+
+struct LinCovComparison {
+  bool present = false;        ///< the cell has a LinCov group with data
+  std::string unsupported;     ///< LinCov's reason when the cell could not be analysed
+  long long runs = 0;          ///< N (fewest runs of any epoch in the statistics)
+  double alpha = 0.01;         ///< family-wise level
+  double band_lo = 0.0, band_hi = 0.0;  ///< per-test band of RMS / predicted
+  int tests = 0;               ///< epochs x 9 compared
+  int outside = 0;             ///< of them outside the band (LinCov)
+  int filter_outside = 0;      ///< the same test against the filter's sigma
+  std::vector<LinCovBlock> blocks;
+  std::vector<double> time;                 ///< (s) epochs compared
+  std::vector<std::array<double, 9>> lincov_rms, filter_sigma, ensemble_rms;
+};
+
+/// Compare the cell's ensemble with its LinCov group (present = false when there is none).
+/// `blocks`: number of equal blocks of record epochs in the summary.
+LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& cell, double alpha, int blocks = 6);
+
+/// Markdown section of a report ("" when the cell has no LinCov group).
+std::string lincov_markdown(const LinCovComparison& c);
+
+}  // namespace navmc::analysis
