@@ -21,3 +21,5 @@ add_test(NAME lincov_cli_refuses_loose COMMAND $<TARGET_FILE:navmc> lincov
          "${PROJECT_SOURCE_DIR}/tests/data/lincov-loose.toml" -o "${CMAKE_CURRENT_BINARY_DIR}/loose.h5" --force)
 set_tests_properties(lincov_cli_refuses_loose PROPERTIES LABELS cli
                      PASS_REGULAR_EXPRESSION "configuration error: scenario 'lincov-loose': filter.coupling = .loose.")
+add_navmc_test(NAME lincov_campaign_test SOURCES campaign_lincov_test.cpp LABELS consistency
+               LIBS navmc_analysis navmc_montecarlo TIMEOUT 120)

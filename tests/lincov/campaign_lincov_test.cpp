@@ -1,0 +1,67 @@
+// `[output] lincov = true` (ctest label `consistency`): the campaign driver stores each cell's
+// LinCov prediction, and the analysis compares the ensemble with it. ci-consistency's two cells
+// with 40 runs each: the matched cell's ensemble agrees with LinCov and with the filter; the
+// r_scale = 0.5 cell's ensemble agrees with LinCov and rejects the filter's own sigma. A loosely
+// coupled cell gets the `unsupported` reason instead.
+#include <gtest/gtest.h>
+
+#include "navmc/analysis/campaign_file.hpp"
+#include "navmc/analysis/lincov_comparison.hpp"
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/campaign_runner.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace navmc {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string campaign_text() {
+  std::ifstream f(std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns/ci-consistency.toml");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  std::string s = ss.str();
+  s.replace(s.find("runs = 100"), 10, "runs = 40");
+  s.replace(s.find("r_scale = [1.0, 0.5]"), 20, "r_scale = [1.0, 0.5]\ncoupling = [\"tight\", \"loose\"]");
+  return s + "lincov = true\ninnovations = false\n[[exclude]]\ncoupling = \"loose\"\nr_scale = 0.5\n";
+}
+
+TEST(CampaignLinCov, CellsCarryLinCovAndTheAnalysisComparesWithIt) {
+  const mc::Campaign c = mc::parse_campaign_string(campaign_text(), "ci-lincov.toml",
+                                                   std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
+  ASSERT_TRUE(c.output.lincov);
+  const fs::path dir = fs::temp_directory_path() / ("navmc_lincov_campaign_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  mc::RunOptions o;
+  o.output_path = (dir / "c.h5").string();
+  o.force = true;
+  o.threads = 2;
+  ASSERT_TRUE(mc::run_campaign(c, o).complete);
+  const analysis::CampaignFile file(o.output_path);
+  const analysis::LinCovComparison m = analysis::compare_with_lincov(file, file.cell("coupling=tight, r_scale=1"), 0.01);
+  const analysis::LinCovComparison r = analysis::compare_with_lincov(file, file.cell("coupling=tight, r_scale=0.5"), 0.01);
+  const analysis::LinCovComparison l = analysis::compare_with_lincov(file, file.cell("coupling=loose, r_scale=1"), 0.01);
+  ASSERT_TRUE(m.present);
+  ASSERT_TRUE(r.present);
+  EXPECT_EQ(m.runs, 40);
+  EXPECT_EQ(m.tests, 151 * 9);
+  std::printf("matched: %d / %d outside vs LinCov, %d vs filter; r_scale=0.5: %d vs LinCov, %d vs filter\n", m.outside,
+              m.tests, m.filter_outside, r.outside, r.filter_outside);
+  EXPECT_EQ(m.outside, 0);
+  EXPECT_EQ(m.filter_outside, 0);
+  EXPECT_EQ(r.outside, 0);
+  EXPECT_GT(r.filter_outside, 0);
+  EXPECT_FALSE(l.present);
+  EXPECT_NE(l.unsupported.find("loose"), std::string::npos) << l.unsupported;
+  EXPECT_NE(analysis::lincov_markdown(r).find("Ensemble against LinCov"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace navmc
