@@ -31,7 +31,8 @@ accelerometer VRW, gyro ARW, turn-on / Gauss-Markov / random-walk biases, scale 
 misalignments, g-sensitivity, fixed IMU errors, receiver clock, iono, tropo, satellite clock,
 multipath, tracking noise). The filter's gains do not depend on the truth, so the groups'
 variances add up to the total (checked; summary.json `max_sum_error`). IMU quantization is not
-a group: with residual carry-over its error stays below one LSB.
+a group: with residual carry-over its error stays below one LSB. --split-axes splits the IMU
+groups per body axis (x, y, z; misalignment and g-sensitivity by the axis they corrupt).
 
 Evaluated at the last GPS epoch of every scheduled outage, at the end of the run and at each
 --at-s time (nearest GPS epoch). Quantities: horizontal (north^2 + east^2) and vertical position
@@ -53,11 +54,11 @@ std::vector<std::size_t> ranked(const lincov::Budget& b, std::size_t k, std::siz
   return idx;
 }
 
-std::string report_markdown(const Scenario& sc, const lincov::Budget& b, double secs) {
+std::string report_markdown(const Scenario& sc, const lincov::Budget& b, double secs, bool split) {
   std::string md = fmt::format("# Error budget: scenario '{}'\n\n", sc.name);
-  md += fmt::format("LinCov passes: 1 total + {} source groups, {:.2f} s. Sum of the groups' variances = total "
+  md += fmt::format("LinCov passes: 1 total + one per source group{}, {:.2f} s. Sum of the groups' variances = total "
                     "to {:.1e} (relative, worst record and quantity).\n\n",
-                    lincov::kSourceGroupCount, secs, b.max_sum_error);
+                    split ? " and IMU body axis" : "", secs, b.max_sum_error);
   for (std::size_t i = 0; i < b.times.size(); ++i) {
     const std::size_t k = b.time_record[i];
     md += fmt::format("## t = {:.1f} s ({})\n\n", b.t[k], b.times[i].reason);
@@ -70,7 +71,7 @@ std::string report_markdown(const Scenario& sc, const lincov::Budget& b, double 
     for (std::size_t g : ranked(b, k, lincov::kHorizontalPosition)) {
       const double v = b.contribution[g][k][lincov::kHorizontalPosition];
       if (!(v > 0.0)) continue;
-      md += fmt::format("| {} | {} | {:.4g} | {:.1f} % |\n", ++rank, lincov::source_info(b.groups[g]).label,
+      md += fmt::format("| {} | {} | {:.4g} | {:.1f} % |\n", ++rank, b.labels[g],
                         std::sqrt(v), 100.0 * v / b.total[k][lincov::kHorizontalPosition]);
     }
     md += "\nAll quantities (share of variance, %):\n\n| source |";
@@ -79,7 +80,7 @@ std::string report_markdown(const Scenario& sc, const lincov::Budget& b, double 
     for (std::size_t q = 0; q < lincov::kBudgetQuantities; ++q) md += "---|";
     md += "\n";
     for (std::size_t g : ranked(b, k, lincov::kHorizontalPosition)) {
-      md += fmt::format("| {} |", lincov::source_info(b.groups[g]).key);
+      md += fmt::format("| {} |", b.keys[g]);
       for (std::size_t q = 0; q < lincov::kBudgetQuantities; ++q)
         md += b.total[k][q] > 0.0 ? fmt::format(" {:.1f} |", 100.0 * b.contribution[g][k][q] / b.total[k][q]) : " - |";
       md += "\n";
@@ -105,8 +106,8 @@ std::string summary_json(const Scenario& sc, const lincov::Budget& b) {
     const auto order = ranked(b, k, lincov::kHorizontalPosition);
     for (std::size_t r = 0; r < order.size(); ++r) {
       const std::size_t g = order[r];
-      j += fmt::format("       {{\"key\": \"{}\", \"label\": \"{}\", \"variance\": [", lincov::source_info(b.groups[g]).key,
-                       lincov::source_info(b.groups[g]).label);
+      j += fmt::format("       {{\"key\": \"{}\", \"label\": \"{}\", \"variance\": [", b.keys[g],
+                       b.labels[g]);
       for (std::size_t q = 0; q < lincov::kBudgetQuantities; ++q)
         j += fmt::format("{}{:.9e}", q ? ", " : "", b.contribution[g][k][q]);
       j += r + 1 < order.size() ? "]},\n" : "]}\n";
@@ -119,7 +120,7 @@ std::string summary_json(const Scenario& sc, const lincov::Budget& b) {
 
 std::string budget_csv(const lincov::Budget& b) {
   std::string c = "t_s,total";
-  for (lincov::SourceGroup g : b.groups) c += std::string(",") + lincov::source_info(g).key;
+  for (const std::string& k : b.keys) c += "," + k;
   c += "\n";
   for (std::size_t k = 0; k < b.t.size(); ++k) {
     c += fmt::format("{:.6g},{:.9e}", b.t[k], b.total[k][lincov::kHorizontalPosition]);
@@ -158,6 +159,7 @@ void add_budget_command(CLI::App& app, CommandAction& action) {
     std::vector<double> at_s;
     bool force = false;
     bool no_plots = false;
+    bool split_axes = false;
     std::string python;
   };
   auto opt = std::make_shared<Options>();
@@ -169,6 +171,7 @@ void add_budget_command(CLI::App& app, CommandAction& action) {
   sub->add_option("-o,--output", opt->out_dir, "Output directory")->required();
   sub->add_option("--at-s", opt->at_s, "Extra evaluation times (s since run start)");
   sub->add_flag("--force", opt->force, "Overwrite report.md / summary.json in DIR");
+  sub->add_flag("--split-axes", opt->split_axes, "Split the IMU groups per body axis (x, y, z; misalignment and g-sensitivity by the axis they corrupt)");
   sub->add_flag("--no-plots", opt->no_plots, "Do not call the Python plotting script");
   sub->add_option("--python", opt->python, "Python interpreter with matplotlib and numpy");
   sub->callback([opt, &action] {
@@ -187,9 +190,9 @@ void add_budget_command(CLI::App& app, CommandAction& action) {
         throw ConfigError(e.what());
       }
       lincov::add_record_epochs(nom, times);
-      const lincov::Budget b = lincov::compute_budget(prep.scenario, nom, times);
+      const lincov::Budget b = lincov::compute_budget(prep.scenario, nom, times, opt->split_axes);
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      write_text(dir / "report.md", report_markdown(prep.scenario, b, secs));
+      write_text(dir / "report.md", report_markdown(prep.scenario, b, secs, opt->split_axes));
       write_text(dir / "summary.json", summary_json(prep.scenario, b));
       write_text(dir / "budget.csv", budget_csv(b));
       std::printf("budget: scenario '%s', %zu source groups, %.2f s, sum of contributions = total to %.1e\n",
@@ -199,7 +202,7 @@ void add_budget_command(CLI::App& app, CommandAction& action) {
         const auto order = ranked(b, k, lincov::kHorizontalPosition);
         std::printf("t = %.1f s (%s): horizontal position RMS %.3g m, largest: %s (%.0f %%)\n", b.t[k],
                     b.times[i].reason.c_str(), std::sqrt(b.total[k][lincov::kHorizontalPosition]),
-                    order.empty() ? "-" : lincov::source_info(b.groups[order[0]]).label,
+                    order.empty() ? "-" : b.labels[order[0]].c_str(),
                     order.empty() ? 0.0 : 100.0 * b.contribution[order[0]][k][lincov::kHorizontalPosition] /
                                               b.total[k][lincov::kHorizontalPosition]);
       }

@@ -57,7 +57,8 @@ void add_record_epochs(NominalPass& nominal, const std::vector<BudgetTime>& time
   }
 }
 
-Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::vector<BudgetTime>& times) {
+Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::vector<BudgetTime>& times,
+                      bool split_axes) {
   Budget b;
   b.times = times;
   const LinCovResult all = run_lincov(s, nominal);
@@ -70,20 +71,28 @@ Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::
     b.time_record.push_back(static_cast<std::size_t>(it - b.t.begin()));
   }
   std::vector<BudgetValues> sum(b.t.size(), BudgetValues{});
+  static constexpr std::array<const char*, 3> kAxis = {"x", "y", "z"};
   for (const SourceGroupInfo& g : kSourceGroups) {
-    const LinCovResult one = run_lincov(s, nominal, only(g.id));
-    std::vector<BudgetValues> v;
-    bool nonzero = false;
-    for (std::size_t k = 0; k < one.records.size(); ++k) {
-      v.push_back(budget_values(one.records[k], nominal.epochs[one.records[k].epoch].truth));
-      for (int q = 0; q < kBudgetQuantities; ++q) {
-        sum[k][static_cast<std::size_t>(q)] += v.back()[static_cast<std::size_t>(q)];
-        nonzero = nonzero || v.back()[static_cast<std::size_t>(q)] != 0.0;
+    const bool split = split_axes && splits_by_axis(g.id);
+    for (int axis = split ? 0 : -1; axis < (split ? 3 : 0); ++axis) {
+      const LinCovResult one = run_lincov(s, nominal, only(g.id), EarthModel::wgs84(), axis);
+      std::vector<BudgetValues> v;
+      bool nonzero = false;
+      for (std::size_t k = 0; k < one.records.size(); ++k) {
+        v.push_back(budget_values(one.records[k], nominal.epochs[one.records[k].epoch].truth));
+        for (std::size_t q = 0; q < kBudgetQuantities; ++q) {
+          sum[k][q] += v.back()[q];
+          nonzero = nonzero || v.back()[q] != 0.0;
+        }
       }
+      if (!nonzero) continue;
+      b.groups.push_back(g.id);
+      b.axis.push_back(axis);
+      const auto a = static_cast<std::size_t>(axis < 0 ? 0 : axis);
+      b.keys.push_back(axis < 0 ? std::string(g.key) : std::string(g.key) + "_" + kAxis[a]);
+      b.labels.push_back(axis < 0 ? std::string(g.label) : std::string(g.label) + ", " + kAxis[a] + " axis");
+      b.contribution.push_back(std::move(v));
     }
-    if (!nonzero) continue;
-    b.groups.push_back(g.id);
-    b.contribution.push_back(std::move(v));
   }
   for (std::size_t k = 0; k < b.t.size(); ++k)
     for (std::size_t q = 0; q < kBudgetQuantities; ++q) {

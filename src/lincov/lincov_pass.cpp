@@ -39,8 +39,8 @@ struct RangeSlot {
 
 class Pass {
  public:
-  Pass(const Scenario& s, const NominalPass& nom, const SourceMask& mask, const EarthModel& earth)
-      : s_(s), nom_(nom), mask_(mask), earth_(earth), truth_(detail::describe_truth(s)), nf_(truth_.n_f) {
+  Pass(const Scenario& s, const NominalPass& nom, const SourceMask& mask, const EarthModel& earth, int imu_axis)
+      : s_(s), nom_(nom), mask_(mask), earth_(earth), axis_(imu_axis), truth_(detail::describe_truth(s)), nf_(truth_.n_f) {
     for (const UComponent& u : truth_.imu)
       if (in_u(u)) u_.push_back(u);
     nu_ = static_cast<int>(u_.size());
@@ -55,9 +55,12 @@ class Pass {
 
  private:
   bool on(SourceGroup g) const { return has(mask_, g); }
+  // The random part of an IMU component is on: its group is, and its body axis when split.
+  bool on_u(const UComponent& u) const { return on(u.random_group) && (axis_ < 0 || u.c.row == axis_); }
+  bool axis_on(std::size_t i) const { return axis_ < 0 || static_cast<int>(i) == axis_; }
   // Whether an IMU component gets a u state in this pass (same order as truth_.imu).
   bool in_u(const UComponent& u) const {
-    return u.kept && (on(u.random_group) || (u.c.mean != 0.0 && on(SourceGroup::kDeterministicImu)));
+    return u.kept && (on_u(u) || (u.c.mean != 0.0 && on(SourceGroup::kDeterministicImu)));
   }
   int n() const { return static_cast<int>(C_.rows()); }
   void initialise();
@@ -72,6 +75,7 @@ class Pass {
   const NominalPass& nom_;
   SourceMask mask_;
   const EarthModel& earth_;
+  int axis_;  // -1: all IMU axes; 0..2: only that body axis of the IMU groups
   TruthDescription truth_;
   int nf_;
   int nu_ = 0;
@@ -107,7 +111,7 @@ void Pass::initialise() {
                       u.c.kind == ImuComponentKind::kBiasGaussMarkov ||
                       u.c.kind == ImuComponentKind::kBiasRandomWalk;
     const bool in_u = this->in_u(u);
-    const double var = on(u.random_group) ? u.c.variance : 0.0;
+    const double var = on_u(u) ? u.c.variance : 0.0;
     const double mean = on(SourceGroup::kDeterministicImu) ? u.c.mean : 0.0;
     if (bias) C_(u.eps_row, u.eps_row) += var;
     if (bias && mean != 0.0) {
@@ -137,7 +141,7 @@ void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector
   std::vector<int> u_pos(static_cast<std::size_t>(nu_), -1);
   for (int j = 0; j < nu_; ++j) {
     const UComponent& u = u_[static_cast<std::size_t>(j)];
-    if (u.c.driving_psd > 0.0 && on(u.random_group)) {
+    if (u.c.driving_psd > 0.0 && on_u(u)) {
       u_pos[static_cast<std::size_t>(j)] = static_cast<int>(sub.size());
       sub.push_back(nf_ + j);
     }
@@ -146,8 +150,8 @@ void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector
   Qc = MatrixXd::Zero(ns, ns);
   for (std::size_t i = 0; i < 3; ++i) {
     const Eigen::Matrix3d CC = iv.sum_CC_dt[i] / iv.T;
-    if (on(SourceGroup::kAccelWhite)) Qc.block<3, 3>(state::kVel, state::kVel) += truth_.accel_white_psd(static_cast<int>(i)) * CC;
-    if (on(SourceGroup::kGyroWhite)) Qc.block<3, 3>(state::kAtt, state::kAtt) += truth_.gyro_white_psd(static_cast<int>(i)) * CC;
+    if (on(SourceGroup::kAccelWhite) && axis_on(i)) Qc.block<3, 3>(state::kVel, state::kVel) += truth_.accel_white_psd(static_cast<int>(i)) * CC;
+    if (on(SourceGroup::kGyroWhite) && axis_on(i)) Qc.block<3, 3>(state::kAtt, state::kAtt) += truth_.gyro_white_psd(static_cast<int>(i)) * CC;
   }
   if (nf_ == state::kNx && on(SourceGroup::kReceiverClock)) {
     Qc(state::kClkBias, state::kClkBias) = truth_.clock_sf;
@@ -155,7 +159,7 @@ void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector
   }
   // Bias driving noise w_c enters b_c with +1 and eps_b with -1.
   for (const UComponent& u : truth_.imu) {
-    if (!(u.c.driving_psd > 0.0) || !on(u.random_group)) continue;
+    if (!(u.c.driving_psd > 0.0) || !on_u(u)) continue;
     Qc(u.eps_row, u.eps_row) += u.c.driving_psd;
   }
   for (int j = 0; j < nu_; ++j) {
@@ -345,9 +349,10 @@ LinCovResult Pass::run() {
 }  // namespace
 
 LinCovResult run_lincov(const Scenario& s, const NominalPass& nominal, const SourceMask& sources,
-                        const EarthModel& earth) {
+                        const EarthModel& earth, int imu_axis) {
   if (auto m = lincov_unsupported(s)) throw std::invalid_argument("lincov: " + *m);
-  return Pass(s, nominal, sources, earth).run();
+  if (imu_axis < -1 || imu_axis > 2) throw std::invalid_argument("lincov: imu_axis must be -1, 0, 1 or 2");
+  return Pass(s, nominal, sources, earth, imu_axis).run();
 }
 
 }  // namespace navmc::lincov

@@ -45,6 +45,33 @@ TEST(LinCovBudget, ContributionsSumToTheTotal) {
   }
 }
 
+TEST(LinCovBudget, SplitAxesAddUpToTheirGroups) {
+  Scenario s = default_scenario();
+  s.gnss.rate_hz = 2.0;
+  s.record.every_n_gps_epochs = 20;
+  const PreparedScenario prep = prepare_scenario(s);
+  NominalPass nom = build_nominal(prep);
+  const std::vector<BudgetTime> times = budget_times(prep.scenario, nom, {});
+  add_record_epochs(nom, times);
+  const Budget whole = compute_budget(prep.scenario, nom, times);
+  const Budget split = compute_budget(prep.scenario, nom, times, true);
+  EXPECT_LT(split.max_sum_error, 1e-9);
+  EXPECT_GT(split.groups.size(), whole.groups.size());
+  const std::size_t k = split.time_record.back();
+  for (std::size_t g = 0; g < whole.groups.size(); ++g) {
+    double axes = 0.0;
+    int n = 0;
+    for (std::size_t j = 0; j < split.groups.size(); ++j)
+      if (split.groups[j] == whole.groups[g]) {
+        axes += split.contribution[j][k][kHorizontalPosition];
+        n += split.axis[j] >= 0 ? 1 : 0;
+      }
+    EXPECT_EQ(n > 0, splits_by_axis(whole.groups[g])) << whole.keys[g];
+    EXPECT_NEAR(axes, whole.contribution[g][k][kHorizontalPosition], 1e-9 * whole.total[k][kHorizontalPosition])
+        << whole.keys[g];
+  }
+}
+
 TEST(LinCovBudget, RejectsTimesOutsideTheRun) {
   const PreparedScenario prep = prepare_scenario(default_scenario());
   const NominalPass nom = build_nominal(prep);

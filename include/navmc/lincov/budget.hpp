@@ -39,6 +39,8 @@ struct BudgetTime {
 
 struct Budget {
   std::vector<SourceGroup> groups;          ///< groups with a non-zero contribution, table order
+  std::vector<int> axis;                    ///< per entry: body axis 0..2 (split), -1 whole group
+  std::vector<std::string> keys, labels;    ///< per entry: source_info() key / label (+ "_x" / " x")
   std::vector<double> t;                    ///< record epochs (s)
   std::vector<BudgetValues> total;          ///< all-sources pass, per record
   /// contribution[g][k]: group groups[g] at record k
@@ -59,8 +61,10 @@ std::vector<BudgetTime> budget_times(const Scenario& s, const NominalPass& nomin
 /// Mark the epochs of `times` as record epochs of `nominal` (so the budget has them exactly).
 void add_record_epochs(NominalPass& nominal, const std::vector<BudgetTime>& times);
 
-/// Run the all-sources pass and one pass per group. `nominal` must contain the record epochs
-/// of `times` (add_record_epochs()).
-Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::vector<BudgetTime>& times);
+/// Run the all-sources pass and one pass per group (per group and body axis of the
+/// splits_by_axis() groups when `split_axes`). `nominal` must contain the record epochs of
+/// `times` (add_record_epochs()).
+Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::vector<BudgetTime>& times,
+                      bool split_axes = false);
 
 }  // namespace navmc::lincov

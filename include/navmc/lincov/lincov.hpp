@@ -23,7 +23,8 @@
 /// with F_f = filter::error_dynamics() of the filter's configuration; a bias component whose
 /// column (beta_c - beta_f) vanishes needs no u state (its initial value and driving noise go
 /// straight into eps_b). The IMU white noise, bias driving noise and receiver clock noise use the
-/// truth's PSDs (the filter's Q only enters P_f).
+/// truth's PSDs (the filter's Q only enters P_f); the white noise of body axis i enters as S_i times
+/// the interval mean of C_b_e(:, i) C_b_e(:, i)^T over the IMU steps (NominalInterval::sum_CC_dt).
 /// Discretisation: once per GPS interval, Phi = I + F T + (F T)^2 / 2 and the third-order Q_d of
 /// process_model.hpp on [eps; noisy u], exact exp(-T / tau) for the diagonal u and r dynamics;
 /// P_f goes through filter::propagate_covariance() with the same linearisation point, so for a
@@ -73,11 +74,12 @@ struct LinCovResult {
 std::optional<std::string> lincov_unsupported(const Scenario& s);
 
 /// One LinCov pass over `nominal` of the scenario `s` with the truth sources in `sources` on (the
-/// others contribute nothing; P_f and the gains never depend on it).
+/// others contribute nothing; P_f and the gains never depend on it). `imu_axis` 0..2 keeps only
+/// that body axis (the row of the component) of the per-axis IMU groups (splits_by_axis()); -1 all.
 /// @throws std::invalid_argument with lincov_unsupported()'s message
 LinCovResult run_lincov(const Scenario& s, const NominalPass& nominal,
                         const SourceMask& sources = all_sources(),
-                        const EarthModel& earth = EarthModel::wgs84());
+                        const EarthModel& earth = EarthModel::wgs84(), int imu_axis = -1);
 
 /// NED view of one record (the units and components of EpochRecord: m, m/s, deg; attitude as
 /// roll/pitch/yaw differences, linearised: d(euler) = -J(euler)^-1 C_n_e^T psi with J the

@@ -86,6 +86,13 @@ inline constexpr std::array<SourceGroupInfo, kSourceGroupCount> kSourceGroups = 
     {SourceGroup::kTracking, "tracking_noise", "code / rate tracking noise"},
 }};
 
+/// Groups whose terms belong to one body axis each (IMU noise, biases, scale factors; misalignment
+/// and g-sensitivity by the row they corrupt), which `navmc budget --split-axes` splits into x, y, z.
+constexpr bool splits_by_axis(SourceGroup g) {
+  return static_cast<int>(g) >= static_cast<int>(SourceGroup::kAccelWhite) &&
+         static_cast<int>(g) <= static_cast<int>(SourceGroup::kGyroGSensitivity);
+}
+
 constexpr const SourceGroupInfo& source_info(SourceGroup g) {
   return kSourceGroups[static_cast<std::size_t>(g)];
 }
