@@ -86,6 +86,9 @@ void add_run_command(CLI::App& app, CommandAction& action) {
     action = [opt, runs_given] {
       mc::Campaign campaign = mc::parse_campaign_file(opt->campaign_file);
       if (runs_given) campaign.runs = static_cast<std::uint32_t>(opt->runs);
+      for (const mc::Cell& cell : campaign.cells)
+        for (const std::string& w : scenario_warnings(cell.scenario))
+          std::fprintf(stderr, "navmc run: warning: cell '%s': %s\n", cell.name.c_str(), w.c_str());
       mc::RunOptions ro;
       ro.output_path = opt->output;
       ro.threads = opt->threads;

@@ -35,6 +35,7 @@ void add_simulate_command(CLI::App& app, CommandAction& action) {
       Scenario sc = opt->scenario_file.empty() ? default_scenario()
                                                : parse_scenario_file(opt->scenario_file);
       if (seed_given) sc.seed = static_cast<std::uint64_t>(opt->seed);
+      for (const std::string& w : sc.warnings) std::fprintf(stderr, "navmc simulate: warning: %s\n", w.c_str());
       const PreparedScenario prep = prepare_scenario(sc);
       const RunResult run = run_single(prep, opt->run_index);
       std::fputs(format_run_summary(prep, run).c_str(), stdout);

@@ -53,7 +53,7 @@ void apply_imu_grade(Scenario& s, const std::string& grade, const std::string& b
     s.imu_grade = grade;
   }
   // The filter stays matched to the truth unless the base scenario deliberately mismatches it.
-  const ImuErrorModel filter_imu = s.filter_imu_grade.empty() ? s.imu : imu_grade(s.filter_imu_grade);
+  const ImuErrorModel filter_imu = filter_imu_model(s);
   s.filter = derive_filter_config(filter_imu, s.gnss, s.filter);
 }
 

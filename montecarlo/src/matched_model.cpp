@@ -14,9 +14,9 @@ namespace {
 constexpr MatchedModelCondition kConditions[] = {
     {"variance scales 1", "filter variance scales (pseudorange, pseudorange rate, process noise) all 1"},
     {"filter models = truth models (IMU noise, bias processes, clock)",
-     "filter IMU grade = truth grade and the filter's IMU white-noise PSDs, bias processes, bias P0 and "
-     "(tight coupling) clock PSDs equal those `derive_filter_config` derives from the truth (no `[filter]` "
-     "override of a stochastic model)"},
+     "the filter's IMU white-noise PSDs, bias processes, bias P0 and (tight coupling) clock PSDs and P0 "
+     "equal those `derive_filter_config` derives from the truth (effective values, whatever filter grade or "
+     "`[filter]` key produced them)"},
     {"no unmodelled IMU terms",
      "the truth IMU has no term the filter does not model (fixed bias, scale factor, misalignment, "
      "g-sensitivity, quantization)"},
@@ -30,9 +30,12 @@ constexpr MatchedModelCondition kConditions[] = {
 
 bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
 
+// Effective models: a random walk of zero PSD is a random constant.
 bool same_bias(const filter::BiasProcess& a, const filter::BiasProcess& b) {
-  if (a.model != b.model) return false;
-  if (a.model == filter::BiasModel::kRandomWalk) return same(a.rw_psd, b.rw_psd);
+  using filter::BiasModel;
+  const bool a_gm = a.model == BiasModel::kGaussMarkov, b_gm = b.model == BiasModel::kGaussMarkov;
+  if (a_gm != b_gm) return false;
+  if (!a_gm) return same(a.driving_psd(), b.driving_psd());
   return same(a.sigma, b.sigma) && same(a.tau, b.tau);
 }
 
@@ -57,9 +60,17 @@ MatchedModel matched_model(const Scenario& s) {
   if (f.pseudorange_rate_variance_scale != f.pseudorange_variance_scale && f.pseudorange_rate_variance_scale != 1.0)
     why.push_back(fmt::format("pseudorange-rate variance scale = {}", f.pseudorange_rate_variance_scale));
   if (f.process_noise_scale != 1.0) why.push_back(fmt::format("q_scale = {}", f.process_noise_scale));
-  if (!s.filter_imu_grade.empty() && s.filter_imu_grade != s.imu_grade)
-    why.push_back("filter IMU grade " + s.filter_imu_grade + " differs from truth " + s.imu_grade);
-  else {
+  // An absolute sigma replaces the receiver's R. (The tracking-only sigma is the receiver's when it
+  // reports tracking sigmas; with correlated GPS errors the rule below already fails.)
+  if (s.coupling == Coupling::kTight) {
+    if (f.pseudorange_sigma > 0.0) why.push_back(fmt::format("filter pseudorange sigma fixed at {} m", f.pseudorange_sigma));
+    if (f.pseudorange_rate_sigma > 0.0)
+      why.push_back(fmt::format("filter pseudorange-rate sigma fixed at {} m/s", f.pseudorange_rate_sigma));
+  }
+  // Effective models, not keys: the filter's stochastic model is compared with the one matched to
+  // the truth, whatever grade name or `[filter]` key produced it (a filter grade with the truth's
+  // noise and bias processes is matched).
+  {
     const filter::FilterConfig d = derive_filter_config(s.imu, s.gnss, f);
     if (!same(f.accel_vrw_psd, d.accel_vrw_psd) || !same(f.gyro_arw_psd, d.gyro_arw_psd))
       why.push_back("filter IMU white-noise PSD differs from the truth's");
@@ -70,6 +81,9 @@ MatchedModel matched_model(const Scenario& s) {
       why.push_back("filter bias P0 differs from the truth's initial bias distribution");
     if (s.coupling == Coupling::kTight && (!same(f.clock_sf, d.clock_sf) || !same(f.clock_sg, d.clock_sg)))
       why.push_back("filter clock PSDs differ from the receiver oscillator's");
+    if (s.coupling == Coupling::kTight && (!same(f.initial_sigma.clock_bias, d.initial_sigma.clock_bias) ||
+                                           !same(f.initial_sigma.clock_drift, d.initial_sigma.clock_drift)))
+      why.push_back("filter clock P0 differs from the receiver clock's initial distribution");
   }
   unmodelled(s.imu.accel, "accel", why);
   unmodelled(s.imu.gyro, "gyro", why);
@@ -80,6 +94,7 @@ MatchedModel matched_model(const Scenario& s) {
     if (g.enabled && g.sigma > 0.0) why.push_back(fmt::format("correlated GPS error ({}) treated as white", spec.key));
   }
   if (s.init != InitMode::kTruthPlusP0) why.push_back("filter.init is not \"truth\" (initial error not drawn from P0)");
+  if (s.initial_error.any()) why.push_back("[filter.initial_error] fixes initial errors (not drawn from P0)");
   if (!s.gnss.jamming.profile.empty()) why.push_back("jamming");
   MatchedModel m;
   if (why.empty()) {

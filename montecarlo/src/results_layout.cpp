@@ -1,6 +1,8 @@
 // Results writer, part 1: the layout of a new file (groups, datasets, attributes) as
 // results_schema.hpp and montecarlo/SCHEMA.md define it.
+#include "navmc/filter/layout.hpp"
 #include "navmc/montecarlo/matched_model.hpp"
+#include "navmc/units.hpp"
 #include "navmc/version.hpp"
 #include "results_writer_impl.hpp"
 
@@ -175,6 +177,25 @@ void write_schedule_attrs(const h5::Id& g, const Scenario& s) {
   schema::put(g, a::kDenialKind, schema::denial_kind(okind, jammer_on));
 }
 
+// `[filter.initial_error]` in its keys' units (schema::kInitialErrorComponents), NaN = drawn.
+std::vector<double> initial_error_values(const InitialErrorSpec& e) {
+  std::vector<double> v;
+  v.reserve(schema::kInitialErrorComponents.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto add3 = [&](const std::optional<Eigen::Vector3d>& x, double unit) {
+    for (int i = 0; i < 3; ++i) v.push_back(x ? (*x)(i) / unit : nan);
+  };
+  add3(e.position_ned, 1.0);
+  add3(e.velocity_ned, 1.0);
+  add3(e.attitude_ned, units::kDeg);
+  add3(e.attitude_rpy, units::kDeg);
+  add3(e.accel_bias, units::kMicroG);
+  add3(e.gyro_bias, units::kDegPerHour);
+  v.push_back(e.clock_bias.value_or(nan));
+  v.push_back(e.clock_drift.value_or(nan));
+  return v;
+}
+
 void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   namespace a = schema::cell;
   const Scenario& s = cell.scenario;
@@ -183,7 +204,9 @@ void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   write_factor_attrs(g, c, cell);
   schema::put(g, a::kRuns, static_cast<std::int64_t>(c.runs));
   // Effective settings of the cell (whether or not a factor set them).
-  schema::put(g, a::kNStates, static_cast<std::int64_t>(s.coupling == Coupling::kTight ? state::kNx : state::kNxInertial));
+  const state::Layout layout =
+      s.coupling == Coupling::kTight ? state::Layout::tightly_coupled() : state::Layout::inertial();
+  schema::put(g, a::kNStates, static_cast<std::int64_t>(layout.size()));
   schema::put(g, a::kCoupling, to_string(s.coupling));
   schema::put(g, a::kImuGrade, s.imu_grade);
   schema::put(g, a::kFilterImuGrade, s.filter_imu_grade.empty() ? s.imu_grade : s.filter_imu_grade);
@@ -198,6 +221,11 @@ void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   schema::put(g, a::kQScale, s.filter.process_noise_scale);
   schema::put(g, a::kLargeErrorPositionM, s.record.large_error_position);
   schema::put(g, a::kExcludeLargeErrors, static_cast<std::int64_t>(c.output.exclude_large_error_runs ? 1 : 0));
+  schema::put(g, a::kInitialError, initial_error_values(s.initial_error));
+  schema::put(g, a::kCellStateNames, layout.state_names());
+  schema::put(g, a::kCellStateUnits, layout.state_units());
+  schema::put(g, a::kCellNeesBlocks, layout.block_names());
+  schema::put(g, a::kCellNeesBlockDof, layout.block_dof());
   write_schedule_attrs(g, s);
 }
 

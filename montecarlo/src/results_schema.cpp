@@ -45,7 +45,8 @@ const std::vector<AttrDef>& cell_attrs() {
       kIndex, kName, kFactors, kRuns, kNStates, kCoupling, kImuGrade, kFilterImuGrade, kTrajectory,
       kImuRateHz, kGpsRateHz, kEveryNGpsEpochs, kRecordIntervalS, kFullCovariance, kRScale, kQScale,
       kOutageStartS, kOutageLengthS, kOutageKind, kJammingTimeS, kJammingJsDb, kMatchedModel,
-      kMatchedModelReason, kDenialKind, kLargeErrorPositionM, kExcludeLargeErrors};
+      kMatchedModelReason, kDenialKind, kLargeErrorPositionM, kExcludeLargeErrors, kInitialError,
+      kCellStateNames, kCellStateUnits, kCellNeesBlocks, kCellNeesBlockDof};
   return a;
 }
 

@@ -16,7 +16,7 @@ std::optional<std::string> validate_bias(const BiasProcess& b, const std::string
   if (b.model == BiasModel::kGaussMarkov) {
     if (!finite_nonneg(b.sigma)) return name + ".sigma must be finite and >= 0 (" + unit + ")";
     if (!finite_pos(b.tau)) return name + ".tau must be finite and > 0 (s)";
-  } else if (!finite_nonneg(b.rw_psd)) {
+  } else if (b.model == BiasModel::kRandomWalk && !finite_nonneg(b.rw_psd)) {
     return name + ".rw_psd must be finite and >= 0 ((" + unit + ")^2/s)";
   }
   return std::nullopt;
@@ -25,7 +25,12 @@ std::optional<std::string> validate_bias(const BiasProcess& b, const std::string
 }  // namespace
 
 double BiasProcess::driving_psd() const {
-  return model == BiasModel::kGaussMarkov ? 2.0 * sigma * sigma / tau : rw_psd;
+  switch (model) {
+    case BiasModel::kGaussMarkov: return 2.0 * sigma * sigma / tau;
+    case BiasModel::kRandomWalk: return rw_psd;
+    case BiasModel::kRandomConstant: return 0.0;
+  }
+  return 0.0;
 }
 
 double BiasProcess::beta() const { return model == BiasModel::kGaussMarkov ? 1.0 / tau : 0.0; }
@@ -45,6 +50,10 @@ std::optional<std::string> FilterConfig::validate() const {
   if (!finite_pos(s.gyro_bias)) return "initial_sigma.gyro_bias must be finite and > 0 (rad/s)";
   if (!finite_pos(s.clock_bias)) return "initial_sigma.clock_bias must be finite and > 0 (m)";
   if (!finite_pos(s.clock_drift)) return "initial_sigma.clock_drift must be finite and > 0 (m/s)";
+  if (!finite_nonneg(pseudorange_sigma)) return "pseudorange_sigma must be finite and >= 0 (m; 0 = from the receiver)";
+  if (!finite_nonneg(pseudorange_rate_sigma)) {
+    return "pseudorange_rate_sigma must be finite and >= 0 (m/s; 0 = from the receiver)";
+  }
   if (!finite_pos(pseudorange_variance_scale)) {
     return "pseudorange_variance_scale must be finite and > 0 (-)";
   }

@@ -52,11 +52,23 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
   const ClockState clock_prior = core_.clock();
   // Validate the whole epoch before the first scalar update, so a bad observation never leaves
   // the filter half-updated.
+  const bool tracking = cfg.measurement_sigma == MeasurementSigma::kTracking;
+  // The 1-sigma R is built from: the configured absolute value, else the observation's.
+  auto sigma_rho = [&](const SatelliteObservation& sat) {
+    return cfg.pseudorange_sigma > 0.0 ? cfg.pseudorange_sigma
+           : tracking                  ? sat.sigma_pseudorange_tracking
+                                       : sat.sigma_pseudorange;
+  };
+  auto sigma_rate = [&](const SatelliteObservation& sat) {
+    return cfg.pseudorange_rate_sigma > 0.0 ? cfg.pseudorange_rate_sigma : sat.sigma_pseudorange_rate;
+  };
   for (const SatelliteObservation& sat : epoch.sats) {
-    if (!(sat.sigma_pseudorange > 0.0) || !std::isfinite(sat.sigma_pseudorange) ||
-        (use_rate && (!(sat.sigma_pseudorange_rate > 0.0) ||
-                      !std::isfinite(sat.sigma_pseudorange_rate)))) {
-      throw std::invalid_argument("SatelliteObservation sigma_pseudorange(_rate) must be > 0");
+    const double s_rho = sigma_rho(sat);
+    const double s_rate = sigma_rate(sat);
+    if (!(s_rho > 0.0) || !std::isfinite(s_rho) ||
+        (use_rate && (!(s_rate > 0.0) || !std::isfinite(s_rate)))) {
+      throw std::invalid_argument(tracking ? "SatelliteObservation sigma_pseudorange_tracking(_rate) must be > 0"
+                                           : "SatelliteObservation sigma_pseudorange(_rate) must be > 0");
     }
   }
   // Predictions first, a block of satellites at a time (tc_measurement_model.hpp): independent
@@ -70,13 +82,13 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
     for (std::size_t i = 0; i < n; ++i) {
       const SatelliteObservation& sat = epoch.sats[first + i];
       const SatellitePrediction& p = pred[i];
-      const double R_rho =
-          sat.sigma_pseudorange * sat.sigma_pseudorange * cfg.pseudorange_variance_scale;
+      const double s_rho = sigma_rho(sat);
+      const double R_rho = s_rho * s_rho * cfg.pseudorange_variance_scale;
       record(res, core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),
              sat.prn, MeasurementKind::kPseudorange);
       if (use_rate) {
-        const double R_rate = sat.sigma_pseudorange_rate * sat.sigma_pseudorange_rate *
-                              cfg.pseudorange_rate_variance_scale;
+        const double s_rate = sigma_rate(sat);
+        const double R_rate = s_rate * s_rate * cfg.pseudorange_rate_variance_scale;
         record(res,
                core_.process_scalar(p.H_pseudorange_rate,
                                     p.pseudorange_rate - sat.pseudorange_rate, R_rate),

@@ -505,6 +505,7 @@ void GnssSimulator::assemble_observations(std::uint64_t uk, GnssEpochTruth& tr, 
     for (std::size_t e : kGpsErrorSumOrder) rho += kGpsErrorSources[e].pseudorange_sign * s.errors[e];
     obs.pseudorange = rho + s.code_noise;
     obs.pseudorange_rate = s.range_rate + tr.clock_drift + s.rate_noise;
+    obs.sigma_pseudorange_tracking = sigma_rho;
     if (config_.reported_sigma == ReportedSigma::kUere) {
       const double cos2_el = 1.0 - sin_el * sin_el;
       double var = sigma_rho * sigma_rho;

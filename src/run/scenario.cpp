@@ -99,36 +99,23 @@ filter::FilterConfig derive_filter_config(const ImuErrorModel& imu, const GnssCo
 }
 
 Scenario default_scenario() {
-  Scenario s;
-  s.name = "default";
-  s.description =
-      "Built-in 6-minute flight, tactical IMU, 24-slot GPS at 10 Hz, 30 s full outage at 300 s, "
-      "tightly coupled EKF matched to the truth models";
-  s.trajectory.source = TrajectorySource::kSegments;
-  s.trajectory.segments = default_flight();
-  s.imu_rate_hz = s.trajectory.segments.imu_rate;
-  s.imu_grade = "tactical";
-  s.imu = imu_grade(s.imu_grade);
-  OutageConfig outage;
-  outage.start = 300.0;
-  outage.duration = 30.0;
-  outage.kind = OutageKind::kFull;
-  s.gnss.outages.push_back(outage);
-  s.gnss.clock.initial_bias_sigma = 100.0;
-  s.gnss.clock.initial_drift_sigma = 1.0;
-  s.filter.initial_sigma.position = 5.0;
-  s.filter.initial_sigma.velocity = 0.1;
-  s.filter.initial_sigma.attitude = 1.0 * units::kDeg;
-  // A real receiver weights by its error budget, and the filter does not estimate the
-  // correlated GPS errors, so R carries them.
-  s.gnss.reported_sigma = ReportedSigma::kUere;
-  s.filter = derive_filter_config(s.imu, s.gnss, s.filter);
-  // The tactical grade's scale-factor, misalignment, g-sensitivity and quantization errors are
-  // not states; Groves' tactical tuning (TC_KF_config: accel bias PSD 1e-7 m^2/s^5, gyro bias PSD
-  // 2e-12 rad^2/s^3) lets the bias states absorb them.
-  s.filter.accel_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, 1e-7};
-  s.filter.gyro_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, 2e-12};
-  return s;
+  // Parsed once: the embedded text never changes, and a campaign asks for it per cell.
+  static const Scenario builtin = parse_scenario_string(builtin_scenario_text(), "builtin.toml", "");
+  return builtin;
+}
+
+ImuErrorModel filter_imu_model(const Scenario& s) {
+  if (s.filter_imu_grade.empty()) return s.imu;
+  const std::string& g = s.filter_imu_grade;
+  if (g.size() >= 5 && g.compare(g.size() - 5, 5, ".toml") == 0) return load_imu_grade_file(g);
+  return imu_grade(g);
+}
+
+bool Scenario::operator==(const Scenario& o) const {
+  return name == o.name && description == o.description && seed == o.seed && trajectory == o.trajectory &&
+         imu_rate_hz == o.imu_rate_hz && imu_grade == o.imu_grade && imu == o.imu && gnss == o.gnss &&
+         coupling == o.coupling && init == o.init && filter_imu_grade == o.filter_imu_grade &&
+         filter == o.filter && initial_error == o.initial_error && record == o.record;
 }
 
 }  // namespace navmc

@@ -6,6 +6,7 @@
 #include "navmc/run/scenario.hpp"
 #include "navmc/trajectory/segment_trajectory_toml.hpp"
 #include "navmc/units.hpp"
+#include "scenario_toml_detail.hpp"
 
 #include <fmt/format.h>
 
@@ -22,24 +23,10 @@ namespace {
 constexpr double kMinImuRateHz = 1.0;
 constexpr double kMaxImuRateHz = 2000.0;
 
-std::string resolve(const std::string& path, const std::string& base_dir) {
-  if (path.empty()) return path;
-  const std::filesystem::path p(path);
-  if (p.is_absolute() || base_dir.empty()) return path;
-  return (std::filesystem::path(base_dir) / p).lexically_normal().string();
-}
+using detail::choice;
 
-template <typename Enum, std::size_t N>
-Enum choice(const TomlTable& t, const std::string& key, Enum fallback,
-            const std::pair<const char*, Enum> (&options)[N]) {
-  if (!t.has(key)) return fallback;
-  const std::string v = t.get_string(key);
-  std::string known;
-  for (const auto& [name, value] : options) {
-    if (v == name) return value;
-    known += known.empty() ? std::string("\"") + name + "\"" : std::string(", \"") + name + "\"";
-  }
-  t.fail(key, "unknown value \"" + v + "\"; expected one of " + known);
+std::string resolve(const std::string& path, const std::string& base_dir) {
+  return detail::resolve_path(path, base_dir);
 }
 
 void parse_trajectory(const TomlTable& t, double imu_rate, const std::string& base_dir,
@@ -77,62 +64,6 @@ void parse_trajectory(const TomlTable& t, double imu_rate, const std::string& ba
       break;
     }
   }
-}
-
-// Filter-only bias random walk (tuning that absorbs unmodelled sensor errors); applied after the
-// matched derivation, replacing its bias model.
-struct BiasTuning {
-  std::optional<double> accel_rw;  // m/s^2/sqrt(s)
-  std::optional<double> gyro_rw;   // rad/s/sqrt(s)
-};
-
-void parse_filter(const TomlTable& t, Scenario& s, filter::FilterConfig& base, BiasTuning& tuning) {
-  constexpr std::pair<const char*, Coupling> kCouplings[] = {
-      {"tight", Coupling::kTight}, {"loose", Coupling::kLoose}, {"ins-only", Coupling::kInsOnly}};
-  constexpr std::pair<const char*, InitMode> kInits[] = {{"truth", InitMode::kTruthPlusP0},
-                                                         {"lsq", InitMode::kLeastSquares}};
-  s.coupling = choice(t, "coupling", s.coupling, kCouplings);
-  s.init = choice(t, "init", s.init, kInits);
-  s.filter_imu_grade = t.get_string("imu_grade", s.filter_imu_grade);
-  // Each value is checked where it is read, so the message names its own key and line.
-  auto positive = [&](const char* key, double fallback, const char* unit) {
-    const double v = t.get_double(key, fallback);
-    if (!(v > 0.0 && std::isfinite(v))) t.fail(key, std::string("must be finite and > 0 (") + unit + ")");
-    return v;
-  };
-  filter::InitialSigmas& p0 = base.initial_sigma;
-  p0.position = positive("position_sigma_m", p0.position, "m");
-  p0.velocity = positive("velocity_sigma_mps", p0.velocity, "m/s");
-  p0.attitude = positive("attitude_sigma_deg", p0.attitude / units::kDeg, "deg") * units::kDeg;
-  base.pseudorange_variance_scale =
-      positive("pseudorange_variance_scale", base.pseudorange_variance_scale, "-");
-  base.pseudorange_rate_variance_scale =
-      positive("pseudorange_rate_variance_scale", base.pseudorange_rate_variance_scale, "-");
-  base.process_noise_scale = positive("process_noise_scale", base.process_noise_scale, "-");
-  base.gate_probability = t.get_double("gate_probability", base.gate_probability);
-  if (!(base.gate_probability >= 0.0 && base.gate_probability < 1.0))
-    t.fail("gate_probability", "must be in [0, 1) (probability; 0 disables the gate)");
-  base.use_pseudorange_rate = t.get_bool("use_pseudorange_rate", base.use_pseudorange_rate);
-  base.covariance_interval_steps =
-      static_cast<int>(t.get_int("covariance_interval_steps", base.covariance_interval_steps));
-  if (base.covariance_interval_steps < 1) t.fail("covariance_interval_steps", "must be >= 1 (IMU steps)");
-  if (t.has("divergence_position_sigma_m"))
-    t.fail("divergence_position_sigma_m",
-           "removed: a large filter uncertainty is a result, not a divergence (only a numerical failure, "
-           "non-finite or not positive semi-definite, ends a run; see record.large_error_position_m)");
-  if (auto v = t.find_double("accel_bias_random_walk_ug_per_sqrt_s")) {
-    if (!(*v >= 0.0)) t.fail("accel_bias_random_walk_ug_per_sqrt_s", "must be >= 0 (ug/sqrt(s))");
-    tuning.accel_rw = *v * units::kMicroG;
-  }
-  if (auto v = t.find_double("gyro_bias_random_walk_dph_per_sqrt_s")) {
-    if (!(*v >= 0.0)) t.fail("gyro_bias_random_walk_dph_per_sqrt_s", "must be >= 0 ((deg/h)/sqrt(s))");
-    tuning.gyro_rw = *v * units::kDegPerHour;
-  }
-}
-
-void apply_bias_tuning(const BiasTuning& tuning, filter::FilterConfig& f) {
-  if (tuning.accel_rw) f.accel_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, *tuning.accel_rw * *tuning.accel_rw};
-  if (tuning.gyro_rw) f.gyro_bias = {filter::BiasModel::kRandomWalk, 0.0, 1.0, *tuning.gyro_rw * *tuning.gyro_rw};
 }
 
 }  // namespace
@@ -182,26 +113,10 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
     s.gnss.constellation.rinex_nav_file = resolve(s.gnss.constellation.rinex_nav_file, base_dir);
   }
 
-  filter::FilterConfig base;
   if (auto f = root.find_table("filter")) {
-    BiasTuning tuning;
-    parse_filter(*f, s, base, tuning);
-    ImuErrorModel filter_imu = s.imu;
-    if (!s.filter_imu_grade.empty()) {
-      try {
-        filter_imu = imu_grade(s.filter_imu_grade);
-      } catch (const std::exception& e) {
-        f->fail("imu_grade", e.what());
-      }
-    }
-    s.filter = derive_filter_config(filter_imu, s.gnss, base);
-    apply_bias_tuning(tuning, s.filter);
-    // Fallback for derived values that no single key controls.
-    if (auto m = s.filter.validate())
-      throw ConfigError(f->source_name() + ": [filter]: invalid derived filter settings: " + *m);
-    f->finish();
+    detail::parse_filter_table(*f, base_dir, s);
   } else {
-    s.filter = derive_filter_config(s.imu, s.gnss, base);
+    s.filter = derive_filter_config(s.imu, s.gnss, filter::FilterConfig{});
   }
 
   if (auto r = root.find_table("record")) {
@@ -233,6 +148,7 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
     if (auto i = s.gnss.check_for_duration(duration)) s.source.fail({"gnss." + i->key, i->message});
   }
   if (auto m = s.validate()) throw ConfigError(root.source_name() + ": " + *m);
+  s.warnings = scenario_warnings(s);
   return s;
 }
 

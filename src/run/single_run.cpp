@@ -77,12 +77,13 @@ class Navigator {
  public:
   using Impl = std::variant<filter::TightlyCoupledEkf, filter::LooselyCoupledEkf,
                             filter::InsOnlyNavigator>;
-  Navigator(const Scenario& s, const EarthModel& earth, const NavState& nav0,
+  // b0: the initial bias estimate, zero (the filter does not know the biases) unless
+  // `[filter.initial_error]` fixes the bias errors.
+  Navigator(const Scenario& s, const EarthModel& earth, const NavState& nav0, const InertialBiases& b0,
             const ClockState& clock0, const StateCov& P0)
-      : impl_(make(s, earth, nav0, clock0, P0)) {}
-  static Impl make(const Scenario& s, const EarthModel& earth, const NavState& nav0,
+      : impl_(make(s, earth, nav0, b0, clock0, P0)) {}
+  static Impl make(const Scenario& s, const EarthModel& earth, const NavState& nav0, const InertialBiases& b0,
                    const ClockState& clock0, const StateCov& P0) {
-    const InertialBiases b0;  // the filter does not know the biases: estimate 0
     switch (s.coupling) {
       case Coupling::kLoose:
         return Impl(std::in_place_type<filter::LooselyCoupledEkf>, s.filter, earth, nav0, b0,
@@ -169,6 +170,29 @@ NavState apply_error(const NavState& truth, const StateVec& dx) {
   return nav;
 }
 
+// `[filter.initial_error]`: the fixed blocks replace the drawn ones (position, velocity, attitude,
+// clock in dx; the bias estimates in b0, whose drawn value the filter never used: it starts at 0).
+void apply_fixed_initial_error(const InitialErrorSpec& fix, const EarthModel& earth, const NavState& truth,
+                               const InertialBiases& b_true, StateVec& dx, InertialBiases& b0) {
+  const Geodetic g = earth.ecef_to_geodetic(truth.r_eb_e);
+  const Eigen::Matrix3d C_n_e = EarthModel::C_n_e(g.lat, g.lon);
+  if (fix.position_ned) dx.segment<3>(state::kPos) = C_n_e * *fix.position_ned;
+  if (fix.velocity_ned) dx.segment<3>(state::kVel) = C_n_e * *fix.velocity_ned;
+  if (fix.attitude_ned) dx.segment<3>(state::kAtt) = C_n_e * *fix.attitude_ned;
+  if (fix.attitude_rpy) {
+    const Euler t = dcm_to_euler(C_n_e.transpose() * truth.C_b_e);
+    const Eigen::Matrix3d C_hat_b_e =
+        C_n_e * euler_to_dcm({t.roll + (*fix.attitude_rpy)(0), t.pitch + (*fix.attitude_rpy)(1),
+                              t.yaw + (*fix.attitude_rpy)(2)});
+    // apply_error() sets C_hat = exp(-[psi x]) C, so psi = -log(C_hat C^T) exactly.
+    dx.segment<3>(state::kAtt) = -log_so3(C_hat_b_e * truth.C_b_e.transpose());
+  }
+  if (fix.accel_bias) b0.b_a = b_true.b_a + *fix.accel_bias;
+  if (fix.gyro_bias) b0.b_g = b_true.b_g + *fix.gyro_bias;
+  if (fix.clock_bias) dx(state::kClkBias) = *fix.clock_bias;
+  if (fix.clock_drift) dx(state::kClkDrift) = *fix.clock_drift;
+}
+
 Eigen::Vector3d attitude_error_rpy_deg(const Eigen::Matrix3d& C_n_e, const NavState& est,
                                        const NavState& truth) {
   const Euler e = dcm_to_euler(C_n_e.transpose() * est.C_b_e);
@@ -224,6 +248,9 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
     const StateCov P0 = sc.filter.initial_covariance();
     StateVec dx0;
     draw_initial_error(P0, sc.seed, run_index, dx0);
+    InertialBiases b0;
+    if (sc.initial_error.any())
+      apply_fixed_initial_error(sc.initial_error, earth, truth.states[0], {imu.accel_bias(), imu.gyro_bias()}, dx0, b0);
     NavState nav0 = apply_error(truth.states[0], dx0);
     ClockState clock0{epoch_truth.clock_bias + dx0(state::kClkBias),
                       epoch_truth.clock_drift + dx0(state::kClkDrift)};
@@ -242,7 +269,7 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
         clock0.drift = vel.clock_drift;
       }
     }
-    Navigator nav(sc, earth, nav0, clock0, P0);
+    Navigator nav(sc, earth, nav0, b0, clock0, P0);
     res.n_states = nav.n_states();
     const int n = res.n_states;
 

@@ -66,7 +66,7 @@ Eigen::MatrixXd dense_error_dynamics(const FilterConfig& cfg, const EarthModel& 
 Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg) {
   Eigen::VectorXd q(kN);
   auto bias_psd = [](const BiasProcess& b) {
-    return b.model == BiasModel::kGaussMarkov ? 2.0 * b.sigma * b.sigma / b.tau : b.rw_psd;
+    return b.driving_psd();
   };
   q << 0, 0, 0, cfg.accel_vrw_psd, cfg.accel_vrw_psd, cfg.accel_vrw_psd, cfg.gyro_arw_psd,
       cfg.gyro_arw_psd, cfg.gyro_arw_psd, bias_psd(cfg.accel_bias), bias_psd(cfg.accel_bias),

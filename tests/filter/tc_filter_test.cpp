@@ -272,6 +272,37 @@ TEST(TightlyCoupledEkf, FewSatellitesStillUpdate) {
   }
 }
 
+// R from the observation's reported sigma, its tracking-only sigma, or an absolute configured
+// sigma: each choice gives exactly the update of an observation reporting that sigma.
+TEST(TightlyCoupledEkf, MeasurementSigmaSources) {
+  const Scenario s(31);
+  GnssEpoch reference = test::make_epoch(s.nav_true, s.c_true, 7, 6);  // reports 3 m, 0.1 m/s
+  GnssEpoch uere = reference;
+  for (SatelliteObservation& o : uere.sats) {
+    o.sigma_pseudorange_tracking = o.sigma_pseudorange;
+    o.sigma_pseudorange = 9.0;  // a UERE-like reported sigma
+  }
+  auto updated_P = [&](const FilterConfig& cfg, const GnssEpoch& ep) {
+    TightlyCoupledEkf ekf(cfg, earth(), s.nav_hat, s.b_hat, s.c_hat, s.P0);
+    EXPECT_TRUE(ekf.update(ep).performed);
+    return StateCov(ekf.P());
+  };
+  const StateCov P_ref = updated_P(FilterConfig{}, reference);
+  FilterConfig tracking;
+  tracking.measurement_sigma = MeasurementSigma::kTracking;
+  EXPECT_EQ(updated_P(tracking, uere), P_ref);
+  FilterConfig absolute;
+  absolute.pseudorange_sigma = 3.0;
+  absolute.pseudorange_rate_sigma = 0.1;
+  GnssEpoch other_rate = uere;
+  for (SatelliteObservation& o : other_rate.sats) o.sigma_pseudorange_rate = 5.0;
+  EXPECT_EQ(updated_P(absolute, other_rate), P_ref);
+  // The receiver's sigma (the default) is a different R: the comparisons above can fail.
+  EXPECT_GT((updated_P(FilterConfig{}, uere) - P_ref).norm(), 1e-6 * P_ref.norm());
+  // A tracking-sigma filter refuses observations without one (zero: not reported).
+  EXPECT_THROW(updated_P(tracking, reference), std::invalid_argument);
+}
+
 TEST(TightlyCoupledEkf, NoSatellitesOnlyPredicts) {
   const Scenario s(30);
   TightlyCoupledEkf ekf(FilterConfig{}, earth(), s.nav_hat, s.b_hat, s.c_hat, s.P0);

@@ -71,6 +71,7 @@ TEST(GnssSimulator, ReportedSigmasFollowTheModel) {
     GnssSimulator sim(cfg, make_gps24(cfg.start_time), 1, 0);
     for (const auto& o : sim.simulate_epoch(rx).sats) {
       EXPECT_EQ(o.sigma_pseudorange, 2.0);
+      EXPECT_EQ(o.sigma_pseudorange_tracking, o.sigma_pseudorange);  // tracking sigmas reported
       EXPECT_EQ(o.sigma_pseudorange_rate, 0.2);
     }
   }

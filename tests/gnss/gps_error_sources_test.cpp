@@ -109,6 +109,7 @@ TEST(GpsErrorSources, UereIsTrackingPlusSlantSigmas) {
         var += std::pow(slant_gauss_markov(e.id, cfg.error(e.id), o.elevation).sigma, 2);
       }
       EXPECT_NEAR(o.sigma_pseudorange, std::sqrt(var), 1e-12 * o.sigma_pseudorange) << o.prn;
+      EXPECT_EQ(o.sigma_pseudorange_tracking, 0.7) << o.prn;  // the tracking part alone
       low += o.elevation < 5.0 * units::kDeg;
       ++n;
     }

@@ -7,3 +7,4 @@ target_compile_definitions(montecarlo_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:
 add_dependencies(montecarlo_cli_test navmc)
 # GPS-denial window (format 1.2): rule, run engine vs simulator truth, storage (~2 s).
 add_navmc_test(NAME montecarlo_denial_window_test SOURCES denial_window_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
+add_navmc_test(NAME montecarlo_matched_model_test SOURCES matched_model_test.cpp LIBS navmc_montecarlo)

@@ -15,6 +15,14 @@ namespace navmc::filter {
 enum class BiasModel {
   kGaussMarkov,  ///< first-order Gauss-Markov: b' = -b / tau + w, E[w w] = 2 sigma^2 / tau
   kRandomWalk,   ///< random walk: b' = w, E[w w] = rw_psd
+  kRandomConstant,  ///< random constant: b' = 0 (no driving noise; only P0 spreads it)
+};
+
+/// Which receiver-reported 1-sigma the tightly coupled filter's R is built from.
+enum class MeasurementSigma {
+  kReceiver,  ///< SatelliteObservation::sigma_pseudorange: what the receiver reports (tracking or UERE)
+  kTracking,  ///< SatelliteObservation::sigma_pseudorange_tracking: the white tracking noise only,
+              ///< right for a filter whose states model the correlated range errors
 };
 
 /// Bias process of one sensor triad. Only the fields of the selected model are used.
@@ -24,9 +32,11 @@ struct BiasProcess {
   double tau = 3600.0;  ///< GM correlation time (s), > 0
   double rw_psd = 0.0;  ///< RW white-noise PSD ((m/s^2)^2/s accel, (rad/s)^2/s gyro)
 
-  /// Continuous-time driving-noise PSD of the bias state (unit^2/s): 2 sigma^2 / tau or rw_psd.
+  bool operator==(const BiasProcess&) const = default;
+
+  /// Continuous-time driving-noise PSD of the bias state (unit^2/s): 2 sigma^2 / tau, rw_psd or 0.
   double driving_psd() const;
-  /// Mean-dynamics coefficient of b' = -beta b: 1 / tau for GM, 0 for RW (1/s).
+  /// Mean-dynamics coefficient of b' = -beta b: 1 / tau for GM, 0 for RW and RC (1/s).
   double beta() const;
 };
 
@@ -39,6 +49,8 @@ struct InitialSigmas {
   double gyro_bias = 5.0e-6;     ///< per axis (rad/s)
   double clock_bias = 100.0;     ///< receiver clock bias c*dt (m)
   double clock_drift = 10.0;     ///< receiver clock drift c*ddt (m/s)
+
+  bool operator==(const InitialSigmas&) const = default;
 };
 
 /// Filter settings. Defaults: tactical-grade IMU, low-quality TCXO, 100 Hz IMU / 10 Hz GNSS.
@@ -64,6 +76,14 @@ struct FilterConfig {
       units::kSpeedOfLight * units::kSpeedOfLight * 2.0 * units::kPi * units::kPi * 2.0e-20;
   /// Initial 1-sigma per block (used by initial_covariance()).
   InitialSigmas initial_sigma{};
+  /// Source of the pseudorange and pseudorange-rate 1-sigma when no absolute sigma is set
+  /// (tightly coupled only; the loosely coupled fixes carry their own least-squares covariance).
+  MeasurementSigma measurement_sigma = MeasurementSigma::kReceiver;
+  /// Absolute pseudorange 1-sigma of R (m); 0 = take it from the observation (measurement_sigma).
+  /// The variance scale below multiplies it too. Tightly coupled only.
+  double pseudorange_sigma = 0.0;
+  /// Absolute pseudorange-rate 1-sigma of R (m/s); 0 = from the observation. Tightly coupled only.
+  double pseudorange_rate_sigma = 0.0;
   /// Multiplier on the receiver-reported pseudorange variance sigma^2 (-) (model-mismatch studies).
   double pseudorange_variance_scale = 1.0;
   /// Multiplier on the receiver-reported pseudorange-rate variance (-).
@@ -82,6 +102,8 @@ struct FilterConfig {
 
   /// nullopt if valid, else a message naming the field and its unit.
   std::optional<std::string> validate() const;
+
+  bool operator==(const FilterConfig&) const = default;
 
   /// Diagonal P0 from initial_sigma (17x17; the loosely coupled filter takes the top-left 15x15).
   state::StateCov initial_covariance() const;

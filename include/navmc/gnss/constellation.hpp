@@ -55,6 +55,8 @@ struct WalkerParams {
   double inclination = 55.0 * units::kDeg;        ///< (rad)
   double semi_major_axis = kGps24SemiMajorAxis;      ///< (m)
   double raan0 = 0.0;               ///< Earth-fixed node longitude of plane 0 at the epoch (rad)
+
+  bool operator==(const WalkerParams&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Plane p (0..P-1), satellite s (0..T/P-1): node = raan0 + 2 pi p / P,

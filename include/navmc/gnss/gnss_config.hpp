@@ -27,6 +27,8 @@ struct ConstellationConfig {
   /// (gnss/rinex_nav.hpp constellation_from_rinex_nav()). Relative paths as given.
   std::string rinex_nav_file;
   WalkerParams walker;       ///< table `[gnss.walker]`
+
+  bool operator==(const ConstellationConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 enum class TrackingNoiseModel {
@@ -50,6 +52,8 @@ struct TrackingConfig {
   double loss_threshold_dbhz = 28.0;        ///< key `loss_threshold_dbhz`: lost below this
   double reacquisition_hysteresis_db = 3.0; ///< key `reacquisition_hysteresis_db`
   double reacquisition_delay = 2.0;         ///< key `reacquisition_delay_s` (s) above threshold+hyst.
+
+  bool operator==(const TrackingConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// One point of the jammer-to-signal profile. J/S is referred to a zenith satellite; the J/S of a
@@ -58,11 +62,15 @@ struct TrackingConfig {
 struct JammingPoint {
   double t = 0.0;      ///< time since run start (s)
   double js_db = 0.0;  ///< J/S (dB)
+
+  bool operator==(const JammingPoint&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 struct JammingConfig {
   std::vector<JammingPoint> profile;  ///< keys `[gnss.jamming] time_s = [...]`, `js_db = [...]`
   double q_factor = 2.0;              ///< key `q_factor` (1 CW, 1.5 matched, 2 broadband)
+
+  bool operator==(const JammingConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 enum class OutageKind { kFull, kPartial };
@@ -78,6 +86,8 @@ struct OutageConfig {
   int keep = 0;                                   ///< key `keep`: satellites kept (partial)
   SelectionRule rule = SelectionRule::kHighest;   ///< key `rule` = "highest" | "random" | "list"
   std::vector<int> prns;                          ///< key `prns` (rule "list")
+
+  bool operator==(const OutageConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 struct ClockConfig {
@@ -87,6 +97,8 @@ struct ClockConfig {
   double initial_bias_sigma = 0.0;   ///< key `clock_initial_bias_sigma_m` (m)
   double initial_drift_sigma = 0.0;  ///< key `clock_initial_drift_sigma_mps` (m/s)
   bool enabled = true;               ///< key `clock_noise`: false gives a deterministic clock
+
+  bool operator==(const ClockConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// What the receiver reports as the pseudorange 1-sigma (the filter's R comes from it).
@@ -132,6 +144,8 @@ struct GnssConfig {
   std::optional<ConfigIssue> check_for_imu_rate(double imu_rate_hz) const;
   /// imu_rate_hz / rate_hz rounded (call validate_for_imu_rate first).
   int imu_samples_per_epoch(double imu_rate_hz) const;
+
+  bool operator==(const GnssConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Build the configured constellation (reads the almanac file for yuma/sem).

@@ -35,6 +35,8 @@ struct GaussMarkovConfig {
   /// error itself (satellite clock/ephemeris).
   double sigma = 0.0;
   double tau = 1.0;  ///< correlation time (s), > 0
+
+  bool operator==(const GaussMarkovConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Index into kGpsErrorSources, GnssConfig::errors and SatelliteTruth::errors. Results depend on

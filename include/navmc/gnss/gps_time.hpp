@@ -11,6 +11,8 @@ inline constexpr double kSecondsPerWeek = 604800.0;
 struct GpsTime {
   int week = 0;      ///< full GPS week number (no 1024 rollover), weeks since 1980-01-06
   double tow = 0.0;  ///< time of week (s), [0, 604800)
+
+  bool operator==(const GpsTime&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// a - b in seconds.

@@ -38,6 +38,10 @@ struct SatelliteObservation {
   double pseudorange_rate = 0.0;                      ///< rhodot (m/s)
   double sigma_pseudorange = 0.0;    ///< 1-sigma the receiver reports for rho (m)
   double sigma_pseudorange_rate = 0.0;  ///< 1-sigma the receiver reports for rhodot (m/s)
+  /// 1-sigma of the white tracking noise alone in rho (m): equal to sigma_pseudorange when the
+  /// receiver reports tracking sigmas, smaller when it reports the UERE. A filter that estimates
+  /// the correlated range errors takes its R from this one (FilterConfig::measurement_sigma).
+  double sigma_pseudorange_tracking = 0.0;
   double cn0_dbhz = 0.0;             ///< carrier-to-noise density (dB-Hz)
   double elevation = 0.0;            ///< elevation at the true receiver position (rad)
   double azimuth = 0.0;              ///< azimuth from north, clockwise (rad)

@@ -21,6 +21,8 @@ struct OscillatorModel {
   double h_m2 = 2e-20;  ///< random-walk frequency noise coefficient h_-2 (1/s)
 
   std::optional<std::string> validate() const;
+
+  bool operator==(const OscillatorModel&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 enum class OscillatorPreset { kTcxo, kOcxo, kRubidium };

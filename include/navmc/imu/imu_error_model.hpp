@@ -56,6 +56,8 @@ struct InertialSensorErrors {
   /// Error message naming the field and unit, prefixed by `prefix` (e.g. "accel"); nullopt if ok.
   std::optional<std::string> validate(const std::string& prefix, const std::string& unit,
                                       const std::string& lsb_unit) const;
+
+  bool operator==(const InertialSensorErrors&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Complete IMU error model.
@@ -69,6 +71,8 @@ struct ImuErrorModel {
 
   /// nullopt if every field is finite and in range, else a message naming the field and unit.
   std::optional<std::string> validate() const;
+
+  bool operator==(const ImuErrorModel&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Stochastic parameters of the model in the form a Kalman filter needs for Q and P0

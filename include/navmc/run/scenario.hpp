@@ -11,9 +11,12 @@
 #include "navmc/trajectory/segment_trajectory.hpp"
 #include "navmc/trajectory/stationary_trajectory.hpp"
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace navmc {
 
@@ -36,6 +39,34 @@ struct TrajectorySpec {
   SegmentTrajectoryConfig segments;                         ///< keys of `[trajectory]` (segments)
   StationaryConfig stationary;                              ///< keys of `[trajectory]` (stationary)
   std::string profile_file;  ///< key `trajectory.profile_file`, resolved against the scenario dir
+
+  bool operator==(const TrajectorySpec&) const = default;
+};
+
+/// Fixed initial estimation errors (`[filter.initial_error]`), estimate minus truth at t = 0.
+/// A block that is not given is drawn from P0 as usual (the draw itself is unchanged, so giving
+/// one block does not change the others). With `filter.init = "lsq"` the least-squares fix still
+/// replaces position, velocity and clock.
+struct InitialErrorSpec {
+  std::optional<Eigen::Vector3d> position_ned;  ///< key `position_ned_m` (m, N/E/D at the truth)
+  std::optional<Eigen::Vector3d> velocity_ned;  ///< key `velocity_ned_mps` (m/s, N/E/D)
+  /// key `attitude_ned_deg` (stored in rad): the attitude error state psi resolved about N/E/D,
+  /// C_hat_b_e = exp(-[psi x]) C_b_e (the recorded `att_*` convention, state_layout.hpp).
+  std::optional<Eigen::Vector3d> attitude_ned;
+  /// key `attitude_rpy_deg` (stored in rad): estimated roll, pitch, yaw minus the true ones
+  /// (Euler z-y-x w.r.t. NED). Exclusive with attitude_ned.
+  std::optional<Eigen::Vector3d> attitude_rpy;
+  std::optional<Eigen::Vector3d> accel_bias;  ///< key `accel_bias_ug` (stored in m/s^2, body)
+  std::optional<Eigen::Vector3d> gyro_bias;   ///< key `gyro_bias_dph` (stored in rad/s, body)
+  std::optional<double> clock_bias;           ///< key `clock_bias_m` (m)
+  std::optional<double> clock_drift;          ///< key `clock_drift_mps` (m/s)
+
+  /// Whether any block is fixed.
+  bool any() const {
+    return position_ned || velocity_ned || attitude_ned || attitude_rpy || accel_bias || gyro_bias ||
+           clock_bias || clock_drift;
+  }
+  bool operator==(const InitialErrorSpec&) const = default;
 };
 
 /// What a run stores per recorded epoch.
@@ -48,6 +79,8 @@ struct RecordOptions {
   /// (`[output] exclude_large_error_runs`). Only a numerical failure (non-finite state or P, P
   /// not positive semi-definite) ends a run early, as "diverged".
   double large_error_position = 1.0e4;
+
+  bool operator==(const RecordOptions&) const = default;
 };
 
 struct Scenario {
@@ -61,15 +94,25 @@ struct Scenario {
   GnssConfig gnss;                     ///< `[gnss]`, see gnss_config_toml.hpp
   Coupling coupling = Coupling::kTight;  ///< key `filter.coupling` = "tight" | "loose" | "ins-only"
   InitMode init = InitMode::kTruthPlusP0;  ///< key `filter.init` = "truth" | "lsq"
-  std::string filter_imu_grade;  ///< key `filter.imu_grade`: grade the filter assumes ("" = truth's)
+  /// key `filter.imu_grade`: built-in grade name or grade file (`*.toml`, resolved path) the
+  /// filter assumes ("" = the truth's)
+  std::string filter_imu_grade;
   filter::FilterConfig filter;   ///< derived by derive_filter_config(), then `[filter]` overrides
+  InitialErrorSpec initial_error;  ///< `[filter.initial_error]`
   RecordOptions record;
+  /// Advice about the configuration that is not an error (e.g. a filter bias P0 near zero), one
+  /// line each; the CLI prints them to stderr, the library never prints.
+  std::vector<std::string> warnings;
   /// The file and key lines it was parsed from (empty for a scenario built in code), so that
   /// checks after parsing (outage past the end of a profile) name the key's line.
   ConfigSource source;
 
   /// Checks everything that can be checked without building the trajectory.
   std::optional<std::string> validate() const;
+
+  /// Equality of every model and setting; `source` (where it was read from) and `warnings`
+  /// (derived from the rest) are not compared.
+  bool operator==(const Scenario& o) const;
 };
 
 /// The filter configuration that matches the truth models: IMU noise PSDs and bias processes from
@@ -79,10 +122,29 @@ struct Scenario {
 filter::FilterConfig derive_filter_config(const ImuErrorModel& filter_imu, const GnssConfig& gnss,
                                           const filter::FilterConfig& base);
 
-/// Built-in scenario: a 6-minute generated flight (straight, turns, climb, descent,
-/// acceleration) with the tactical IMU, nominal 24-satellite GPS at 10 Hz and a 30 s full outage
-/// at 300 s, tightly coupled filter matched to the truth.
+/// Built-in scenario: `montecarlo/scenarios/builtin.toml`, embedded in the library at build time
+/// (the single source of the built-in defaults): a 6-minute generated flight (straight, turns,
+/// climb, descent, acceleration) with the tactical IMU, nominal 24-satellite GPS at 10 Hz and a
+/// 30 s full outage at 300 s, tightly coupled filter with the truth's noise models.
 Scenario default_scenario();
+
+/// The IMU model the filter assumes: the truth's, or the built-in grade / grade file named by
+/// `filter_imu_grade`. @throws std::invalid_argument (unknown grade) or ConfigError (bad file)
+ImuErrorModel filter_imu_model(const Scenario& s);
+
+/// Advice about the effective configuration (Scenario::warnings): a filter bias P0 below
+/// kNearZeroAccelBiasP0 / kNearZeroGyroBiasP0 in an aided filter. Recompute after changing the
+/// scenario (campaign factors do).
+std::vector<std::string> scenario_warnings(const Scenario& s);
+
+/// The embedded text of `montecarlo/scenarios/builtin.toml`.
+const char* builtin_scenario_text();
+
+/// Filter bias P0 below these counts as "near zero" for the warning in Scenario::warnings: a
+/// truth grade without a run-to-run bias distribution gives the derivation's floor, and a filter
+/// that then cannot learn a bias (e.g. a fixed one) is a configuration mistake more often than not.
+inline constexpr double kNearZeroAccelBiasP0 = 0.01 * units::kMicroG;      ///< (m/s^2)
+inline constexpr double kNearZeroGyroBiasP0 = 1.0e-5 * units::kDegPerHour;  ///< (rad/s)
 
 /// Parse a scenario file. Relative paths inside it (profile, almanac, grade file) are resolved
 /// against the file's directory. @throws ConfigError naming the file, line and key

@@ -38,6 +38,8 @@ struct FlightSegment {
   double turn_rate = 0.0;   ///< kTurn: heading rate (rad/s), > 0 turns right (clockwise from above)
   double climb_rate = 0.0;  ///< kClimb: rate of climb (m/s), < 0 descends; |c| < V
   double accel = 0.0;       ///< kAccelerate: along-path acceleration (m/s^2)
+
+  bool operator==(const FlightSegment&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// What is wrong with a segment configuration, and which TOML key of which table says so, so the
@@ -74,6 +76,8 @@ struct SegmentTrajectoryConfig {
 
   /// Sum of the segment durations (s).
   double total_duration() const;
+
+  bool operator==(const SegmentTrajectoryConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Built-in flight of about six minutes at 1 km height near 52 N: straight, right and left turns,

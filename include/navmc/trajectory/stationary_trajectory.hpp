@@ -22,6 +22,8 @@ struct StationaryConfig {
 
   /// @return message naming the wrong field and its unit, or nothing if valid
   std::optional<std::string> validate() const;
+
+  bool operator==(const StationaryConfig&) const = default;  ///< field-wise (scenario equality tests)
 };
 
 /// Stationary truth: all states equal but for t; every increment is

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
+#include <array>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -120,7 +121,23 @@ inline constexpr AttrDef kMatchedModelReason{"matched_model_reason", AttrType::k
 inline constexpr AttrDef kDenialKind{"eff_denial_kind", AttrType::kString, 2};
 inline constexpr AttrDef kLargeErrorPositionM{"eff_large_error_position_m", AttrType::kF64, 3};
 inline constexpr AttrDef kExcludeLargeErrors{"statistics_exclude_large_errors", AttrType::kI64, 3};
+/// `[filter.initial_error]` in key units, 20 values in kInitialErrorComponents order; NaN = drawn
+/// from P0 (every value NaN: nothing fixed).
+inline constexpr AttrDef kInitialError{"eff_initial_error", AttrType::kF64s, 3};
+/// The cell's state vocabulary (its filter's Layout, navmc/filter/layout.hpp): the states of
+/// the filter that produced the cell, first `n_states` columns of the [.., 17] datasets. The root
+/// attributes of the same names keep the base 17-state vocabulary for 1.0-1.2 readers.
+inline constexpr AttrDef kCellStateNames{"state_names", AttrType::kStrings, 3};
+inline constexpr AttrDef kCellStateUnits{"state_units", AttrType::kStrings, 3};
+inline constexpr AttrDef kCellNeesBlocks{"nees_blocks", AttrType::kStrings, 3};
+inline constexpr AttrDef kCellNeesBlockDof{"nees_block_dof", AttrType::kI64s, 3};
 }  // namespace cell
+/// Components of `eff_initial_error` (key and component, in the key's unit).
+inline constexpr std::array<const char*, 20> kInitialErrorComponents = {
+    "position_ned_m.n", "position_ned_m.e", "position_ned_m.d", "velocity_ned_mps.n", "velocity_ned_mps.e",
+    "velocity_ned_mps.d", "attitude_ned_deg.n", "attitude_ned_deg.e", "attitude_ned_deg.d", "attitude_rpy_deg.roll",
+    "attitude_rpy_deg.pitch", "attitude_rpy_deg.yaw", "accel_bias_ug.x", "accel_bias_ug.y", "accel_bias_ug.z",
+    "gyro_bias_dph.x", "gyro_bias_dph.y", "gyro_bias_dph.z", "clock_bias_m", "clock_drift_mps"};
 /// Every cell attribute, in the order above.
 const std::vector<AttrDef>& cell_attrs();
 
