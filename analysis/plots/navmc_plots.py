@@ -29,15 +29,39 @@ RAD2DEG = 180.0 / math.pi
 UG = 9.80665e-6  # m/s^2 per micro-g
 DPH = math.pi / 180.0 / 3600.0  # rad/s per deg/h
 
-# (group, state indices, display scale divisor, unit, component labels)
-GROUPS = [
-    ("position", [0, 1, 2], 1.0, "m", ["x", "y", "z"]),
-    ("velocity", [3, 4, 5], 1.0, "m/s", ["x", "y", "z"]),
-    ("attitude", [6, 7, 8], 1.0 / RAD2DEG, "deg", ["x", "y", "z"]),
-    ("accel_bias", [9, 10, 11], UG, "µg", ["x", "y", "z"]),
-    ("gyro_bias", [12, 13, 14], DPH, "deg/h", ["x", "y", "z"]),
-    ("clock", [15, 16], 1.0, "m, m/s", ["bias", "drift"]),
-]
+# Display scale divisor and unit of the blocks that are not plotted in their SI unit.
+DISPLAY = {
+    "attitude": (1.0 / RAD2DEG, "deg"),
+    "accel_bias": (UG, "µg"),
+    "gyro_bias": (DPH, "deg/h"),
+}
+
+
+def _strings(values):
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in values]
+
+
+def state_groups(h5, g, n_states):
+    """(block, state indices, display scale divisor, per-state units, component labels) of the
+    cell's states, read from the file: the cell's own vocabulary (format >= 1.3), else the root's
+    cut to the cell's n_states (montecarlo/SCHEMA.md). Nothing here knows a state index."""
+    src = g if "state_names" in g.attrs else h5
+    names = _strings(src.attrs["state_names"])
+    units = _strings(src.attrs["state_units"])
+    blocks = _strings(src.attrs["nees_blocks"])
+    sizes = [int(d) for d in src.attrs["nees_block_dof"]]  # block NEES dof = block size
+    groups, off = [], 0
+    for block, size in zip(blocks, sizes):
+        idx = list(range(off, off + size))
+        off += size
+        if idx[-1] >= n_states:
+            break
+        scale, unit = DISPLAY.get(block, (1.0, None))
+        groups.append((block, idx, scale, [unit or units[j] for j in idx],
+                       [names[j].rsplit("_", 1)[-1] for j in idx]))
+    return groups
+
+
 TITLES = {
     "position": "Position error (ECEF)",
     "velocity": "Velocity error (ECEF)",
@@ -133,7 +157,7 @@ def plot_envelopes(out_dir, g, cell, run):
     n_states = cell["n_states"]
     err = g["error"][run, :, :] if "error" in g else None
     sig = g["sigma"][run, :, :] if "sigma" in g else None
-    groups = [gr for gr in GROUPS if max(gr[1]) < n_states]
+    groups = state_groups(g.file, g, n_states)
     fig, axes = plt.subplots(len(groups), 3, figsize=(13, 2.3 * len(groups)), sharex=True, squeeze=False)
     for r, (name, idx, scale, unit, labels) in enumerate(groups):
         for c in range(3):
@@ -142,7 +166,7 @@ def plot_envelopes(out_dir, g, cell, run):
                 ax.axis("off")
                 continue
             j = idx[c]
-            sc = scale if name != "clock" else 1.0
+            sc = scale
             shade_outage(ax, cell)
             m, s, f = mean[:, j] / sc, std[:, j] / sc, np.sqrt(var[:, j]) / sc
             ax.fill_between(t, m - 3 * s, m + 3 * s, color="tab:blue", alpha=0.25, label="ensemble mean ±3σ")
@@ -150,7 +174,7 @@ def plot_envelopes(out_dir, g, cell, run):
             ax.plot(t, -3 * f, "r--", lw=0.8)
             if err is not None:
                 ax.plot(t[: err.shape[0]], err[:, j] / sc, "k-", lw=0.6, label=f"run {run}")
-            u = unit if name != "clock" else ("m" if j == 15 else "m/s")
+            u = unit[c]
             ax.set_ylabel(f"{name} {labels[c]} ({u})", fontsize=8)
             if r == 0 and c == 0:
                 ax.legend(fontsize=7, loc="upper left")
@@ -169,23 +193,21 @@ def plot_run(out_dir, g, cell, run):
     err = g["error"][run, :, :]
     sig = g["sigma"][run, :, :]
     n_states = cell["n_states"]
-    for name, idx, scale, unit, labels in GROUPS:
-        if max(idx) >= n_states:
-            continue
+    for name, idx, scale, unit, labels in state_groups(g.file, g, n_states):
         fig, axes = plt.subplots(len(idx), 1, figsize=(8, 2.2 * len(idx)), sharex=True, squeeze=False)
         for c, j in enumerate(idx):
             ax = axes[c][0]
-            sc = scale if name != "clock" else 1.0
+            sc = scale
             shade_outage(ax, cell)
             ax.plot(t, err[:, j] / sc, "b-", lw=0.8, label="estimate − truth")
             ax.plot(t, 3 * sig[:, j] / sc, "r--", lw=0.8, label="±3σ filter")
             ax.plot(t, -3 * sig[:, j] / sc, "r--", lw=0.8)
-            u = unit if name != "clock" else ("m" if j == 15 else "m/s")
+            u = unit[c]
             ax.set_ylabel(f"{labels[c]} ({u})")
             if c == 0:
                 ax.legend(fontsize=7, loc="upper right")
         axes[-1][0].set_xlabel("time since start (s)")
-        fig.suptitle(f"{TITLES[name]} — {cell['name']}, run {run}")
+        fig.suptitle(f"{TITLES.get(name, name)} — {cell['name']}, run {run}")
         fig.tight_layout()
         emit(out_dir, f"run{run}_{name}_{safe(cell['name'])}.png", fig)
 

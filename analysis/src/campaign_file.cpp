@@ -55,6 +55,33 @@ std::string cell_where(const std::string& path, const CellInfo& c) {
   return fmt::format("{}: cell `{}` ({})", path, c.name, c.group);
 }
 
+// The cell's own vocabulary (1.3), else the base state table's first n_states states and the
+// blocks inside them (what the 17- and 15-state filters of older files had).
+void read_state_vocabulary(const AttrReader& a, CellInfo& c) {
+  namespace k = schema::cell;
+  if (auto v = a.get_if_written<std::vector<std::string>>(k::kCellStateNames)) {
+    c.state_names = *v;
+    c.state_units = a.get<std::vector<std::string>>(k::kCellStateUnits);
+    c.nees_blocks = a.get<std::vector<std::string>>(k::kCellNeesBlocks);
+    c.nees_block_dof = a.get<std::vector<std::int64_t>>(k::kCellNeesBlockDof);
+    if (static_cast<int>(c.state_names.size()) != c.n_states || c.state_units.size() != c.state_names.size() ||
+        c.nees_block_dof.size() != c.nees_blocks.size())
+      throw schema::FormatError(fmt::format("{}: state_names/state_units ({}/{}) do not match n_states = {}, or "
+                                            "nees_blocks/nees_block_dof differ in length",
+                                            a.where(), c.state_names.size(), c.state_units.size(), c.n_states));
+    return;
+  }
+  for (const state::StateBlock& b : state::kStateBlocks) {
+    if (b.offset + b.size > c.n_states) break;
+    for (int i = 0; i < b.size; ++i) {
+      c.state_names.emplace_back(b.names[static_cast<std::size_t>(i)]);
+      c.state_units.emplace_back(b.units[static_cast<std::size_t>(i)]);
+    }
+    c.nees_blocks.emplace_back(b.name);
+    c.nees_block_dof.push_back(b.nees_dof);
+  }
+}
+
 // Check that an attribute of the schema is there with its type, whatever the type.
 void require(const AttrReader& a, const schema::AttrDef& d) {
   if (!a.written(d)) return;
@@ -143,6 +170,7 @@ void read_cell_attrs(const AttrReader& a, const h5::Id& g, CellInfo& c) {
   c.index = static_cast<int>(a.get<std::int64_t>(k::kIndex));
   c.runs = static_cast<int>(a.get<std::int64_t>(k::kRuns));
   c.n_states = static_cast<int>(a.get<std::int64_t>(k::kNStates));
+  read_state_vocabulary(a, c);
   c.coupling = a.get<std::string>(k::kCoupling);
   c.imu_grade = a.get<std::string>(k::kImuGrade);
   c.filter_imu_grade = a.get<std::string>(k::kFilterImuGrade);

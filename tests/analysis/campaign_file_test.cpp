@@ -121,6 +121,14 @@ TEST(CampaignFile, AFileOfTheWriterOpens) {
   EXPECT_EQ(f.cells()[0].name, "coupling=tight");
   EXPECT_EQ(f.cells()[0].coupling, "tight");
   EXPECT_EQ(f.cells()[1].n_states, 15);
+  // Per-cell state vocabulary (1.3): the cell's filter layout, not the file's base table.
+  EXPECT_EQ(f.cells()[0].state_names.size(), 17u);
+  EXPECT_EQ(f.cells()[0].state_names.back(), "clock_drift");
+  EXPECT_EQ(f.cells()[0].nees_blocks.back(), "clock");
+  EXPECT_EQ(f.cells()[1].state_names.size(), 15u);
+  EXPECT_EQ(f.cells()[1].state_units.back(), "rad/s");
+  EXPECT_EQ(f.cells()[1].nees_blocks.back(), "gyro_bias");
+  EXPECT_EQ(f.cells()[1].nees_block_dof, (std::vector<std::int64_t>{3, 3, 3, 3, 3}));
   EXPECT_TRUE(f.cells()[0].has_histories);
   EXPECT_EQ(f.cells()[0].denial_kind, "none");
   double s, e;
@@ -214,6 +222,10 @@ TEST(CampaignFile, ObjectsOfLaterMinorVersionsAreOptional) {
   EXPECT_FALSE(f.cells()[0].has_gps_whiteness);
   EXPECT_EQ(f.cells()[0].trajectory_runs, 0);
   EXPECT_EQ(f.cells()[0].denial_kind, "none");  // derived from the schedule
+  // Without per-cell vocabulary (before 1.3): the base table cut to the cell's n_states.
+  EXPECT_EQ(f.cells()[0].state_names.size(), 17u);
+  EXPECT_EQ(f.cells()[1].state_names.size(), 15u);
+  EXPECT_EQ(f.cells()[1].nees_blocks.size(), 5u);
   // The same objects missing from a 1.2 file are errors.
   const std::string q = broken("v12-missing.h5", [](hid_t f) {
     EXPECT_GE(H5Ldelete(f, "cells/cell_0000/run_denial_end_s", H5P_DEFAULT), 0);

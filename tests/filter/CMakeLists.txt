@@ -14,3 +14,4 @@ add_navmc_test(NAME filter_no_alloc_test SOURCES no_alloc_test.cpp)
 # The private packet header family (src/filter/simd/) of the backend this build compiles.
 add_navmc_test(NAME filter_packet8_test SOURCES packet8_test.cpp)
 target_include_directories(filter_packet8_test PRIVATE "${PROJECT_SOURCE_DIR}/src/filter")
+add_navmc_test(NAME filter_layout_test SOURCES layout_test.cpp)

@@ -48,6 +48,10 @@ struct CellInfo {
   std::string name;             ///< "key=value, ..." of the varying factors ("base" if none)
   int runs = 0;                 ///< runs per cell (slots; see done/status for completed ones)
   int n_states = 17;            ///< 17 tight, 15 loose / INS-only
+  /// The cell's state vocabulary (format >= 1.3: the cell's `state_names`, `state_units`,
+  /// `nees_blocks`, `nees_block_dof`; older files: the base state table cut to n_states).
+  std::vector<std::string> state_names, state_units, nees_blocks;
+  std::vector<std::int64_t> nees_block_dof;
   std::string coupling;         ///< "tight" | "loose" | "ins-only"
   std::string imu_grade;        ///< truth IMU grade
   std::string filter_imu_grade; ///< grade the filter assumes
