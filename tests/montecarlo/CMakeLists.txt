@@ -13,3 +13,4 @@ add_navmc_test(NAME montecarlo_shard_merge_test SOURCES shard_merge_test.cpp LIB
 add_navmc_test(NAME montecarlo_cluster_cli_test SOURCES cluster_cli_test.cpp LIBS navmc_montecarlo LABELS cli TIMEOUT 60)
 target_compile_definitions(montecarlo_cluster_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
 add_dependencies(montecarlo_cluster_cli_test navmc)
+add_navmc_test(NAME montecarlo_matched_model_test SOURCES matched_model_test.cpp LIBS navmc_montecarlo)
