@@ -30,7 +30,8 @@ ensemble of the scenario would show, and what the filter believes.
 
 Satellite set, geometry and reported sigmas are those of run 0's receiver (random outage
 selections and dropouts: run 0's realisation). Outages, jamming and loss of lock apply as in a
-Monte Carlo run. Supported: filter.coupling = "tight" or "ins-only", filter.init = "truth".
+Monte Carlo run. Supported: filter.coupling = "tight" or "ins-only", filter.init = "truth", no
+[filter.initial_error] (fixed initial errors).
 
 Output (HDF5, montecarlo/SCHEMA.md "LinCov group"), group /lincov, per record epoch of the
 scenario (record.every_n_gps_epochs):

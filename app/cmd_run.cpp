@@ -81,7 +81,9 @@ void add_run_command(CLI::App& app, CommandAction& action) {
                   "`navmc merge`");
   sub->add_flag("--allow-mixed-builds", opt->allow_mixed_builds,
                 "With --resume: continue a file written by another navmc build (recorded in the file)");
-  sub->add_flag("-q,--quiet", opt->quiet, "No progress line (the final summary is still printed)");
+  sub->add_flag("-q,--quiet", opt->quiet,
+                "No header (size estimate), progress line (ETA) or wall-time estimate line after 10 s; the "
+                "final summary is still printed");
   sub->footer(
       "While it runs, the session holds OUT.h5.lock: another `navmc run` on the same OUT.h5 exits\n"
       "with code 2. OUT.h5 can be read meanwhile in SWMR mode (h5py: swmr=True). Ctrl-C/SIGTERM\n"

@@ -285,6 +285,7 @@ class RunSink {
       cell_ = -1;
     }
     show_progress(false);
+    show_estimate();
   }
   /// Statistics of a cell the pipeline stopped inside.
   void finish() {
@@ -306,6 +307,23 @@ class RunSink {
                  static_cast<unsigned long long>(failed_));
     std::fflush(opt_.progress);
     progress_shown_ = true;
+  }
+  /// Once, on the header stream (so it also reaches a batch job's log, unlike the progress line),
+  /// after RunOptions::estimate_after_s of running: the measured rate and the wall time it implies
+  /// for the rest. Campaigns that finish sooner need no estimate.
+  void show_estimate() {
+    if (estimate_shown_ || !opt_.header) return;
+    const double el = std::chrono::duration<double>(Clock::now() - wall0_).count();
+    const std::uint64_t done = out_.runs_done_before + out_.runs_done_now;
+    if (el < opt_.estimate_after_s || out_.runs_done_now == 0 || done >= out_.runs_total) return;
+    estimate_shown_ = true;
+    const double rate = static_cast<double>(out_.runs_done_now) / el;
+    if (progress_shown_ && opt_.progress == opt_.header) std::fputc('\n', opt_.header);
+    std::fprintf(opt_.header, "navmc run: %llu runs in %s (%.3g runs/s): about %s for the remaining %llu runs\n",
+                 static_cast<unsigned long long>(out_.runs_done_now), format_duration(el).c_str(), rate,
+                 format_duration(static_cast<double>(out_.runs_total - done) / rate).c_str(),
+                 static_cast<unsigned long long>(out_.runs_total - done));
+    std::fflush(opt_.header);
   }
   /// End the progress line, if one was shown.
   void end_progress() const {
@@ -332,6 +350,7 @@ class RunSink {
   std::uint64_t diverged_ = 0, failed_ = 0;
   Clock::time_point last_progress_ = Clock::now() - std::chrono::seconds(1);
   bool progress_shown_ = false;
+  bool estimate_shown_ = false;
 };
 
 }  // namespace

@@ -53,15 +53,8 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
   // Validate the whole epoch before the first scalar update, so a bad observation never leaves
   // the filter half-updated.
   const bool tracking = cfg.measurement_sigma == MeasurementSigma::kTracking;
-  // The 1-sigma R is built from: the configured absolute value, else the observation's.
-  auto sigma_rho = [&](const SatelliteObservation& sat) {
-    return cfg.pseudorange_sigma > 0.0 ? cfg.pseudorange_sigma
-           : tracking                  ? sat.sigma_pseudorange_tracking
-                                       : sat.sigma_pseudorange;
-  };
-  auto sigma_rate = [&](const SatelliteObservation& sat) {
-    return cfg.pseudorange_rate_sigma > 0.0 ? cfg.pseudorange_rate_sigma : sat.sigma_pseudorange_rate;
-  };
+  auto sigma_rho = [&](const SatelliteObservation& sat) { return measurement_sigmas(cfg, sat).pseudorange; };
+  auto sigma_rate = [&](const SatelliteObservation& sat) { return measurement_sigmas(cfg, sat).pseudorange_rate; };
   for (const SatelliteObservation& sat : epoch.sats) {
     const double s_rho = sigma_rho(sat);
     const double s_rate = sigma_rate(sat);

@@ -6,6 +6,7 @@
 #include "navmc/filter/process_model.hpp"
 #include "navmc/filter/state_layout.hpp"
 #include "navmc/filter/tc_measurement_model.hpp"
+#include "navmc/filter/tightly_coupled_ekf.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -25,6 +26,11 @@ std::optional<std::string> lincov_unsupported(const Scenario& s) {
   if (s.init != InitMode::kTruthPlusP0) {
     return std::string("filter.init = \"lsq\": LinCov needs the initial error drawn from P0 "
                        "(filter.init = \"truth\")");
+  }
+  if (s.initial_error.any()) {
+    // The fixed errors would enter as m m^T in the initial second moment; not modelled yet.
+    return std::string("[filter.initial_error]: LinCov models initial errors drawn from P0 only "
+                       "(remove the fixed initial errors)");
   }
   return std::nullopt;
 }
@@ -311,13 +317,13 @@ void Pass::update(const NominalEpoch& ep) {
     for (std::size_t k = 0; k < r_.size(); ++k)
       if (r_[k].prn == sat.obs.prn)
         h(nf_ + nu_ + static_cast<int>(k)) = -sat.slant[static_cast<std::size_t>(r_[k].source)];
-    const double Rf = sat.obs.sigma_pseudorange * sat.obs.sigma_pseudorange * s_.filter.pseudorange_variance_scale;
+    const filter::MeasurementSigmas sf = filter::measurement_sigmas(s_.filter, sat.obs);
+    const double Rf = sf.pseudorange * sf.pseudorange * s_.filter.pseudorange_variance_scale;
     scalar_update(h, Rf, track ? sat.tracking_var_rho : 0.0);
     if (rate) {
       h.setZero();
       h.head(nf_) = p.H_pseudorange_rate.transpose();
-      const double Rr = sat.obs.sigma_pseudorange_rate * sat.obs.sigma_pseudorange_rate *
-                        s_.filter.pseudorange_rate_variance_scale;
+      const double Rr = sf.pseudorange_rate * sf.pseudorange_rate * s_.filter.pseudorange_rate_variance_scale;
       scalar_update(h, Rr, track ? sat.tracking_var_rate : 0.0);
     }
   }

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <cstdio>
 #include <thread>
 
 namespace navmc::mc {
@@ -85,6 +86,30 @@ TEST(Runner, OneAndTwoThreadsGiveIdenticalFiles) {
   const auto with_timing_1 = digest_results_file(tmp.file("t1.h5"), true);
   const auto with_timing_2 = digest_results_file(tmp.file("t2.h5"), true);
   EXPECT_NE(with_timing_1, with_timing_2);
+}
+
+TEST(Runner, HeaderStatesTheSizeAndThenTheWallTimeEstimate) {
+  TempDir d;
+  const Campaign c = parse_campaign_file(kCi);
+  RunOptions o;
+  o.output_path = d.file("est.h5");
+  o.threads = 1;
+  o.estimate_after_s = 0.0;  // after the first committed run
+  std::FILE* header = std::tmpfile();
+  ASSERT_NE(header, nullptr);
+  o.header = header;
+  const CampaignOutcome out = run_campaign(c, o);
+  ASSERT_TRUE(out.complete);
+  std::rewind(header);
+  std::string text;
+  for (int ch; (ch = std::fgetc(header)) != EOF;) text.push_back(static_cast<char>(ch));
+  std::fclose(header);
+  EXPECT_NE(text.find("(about "), std::string::npos) << text;  // size estimate, before any run
+  const std::string remaining = "for the remaining " + std::to_string(out.runs_total - 1) + " runs";
+  EXPECT_NE(text.find("navmc run: 1 runs in"), std::string::npos) << text;
+  EXPECT_NE(text.find(remaining), std::string::npos) << text;
+  // Once only.
+  EXPECT_EQ(text.find("runs/s"), text.rfind("runs/s")) << text;
 }
 
 TEST(Runner, InterruptedAndResumedEqualsUninterrupted) {

@@ -14,6 +14,23 @@
 
 namespace navmc::filter {
 
+/// The 1-sigma values the filter's measurement model assigns to one satellite's observation:
+/// the configured absolute value (FilterConfig::pseudorange_sigma, pseudorange_rate_sigma) when
+/// set, else the observation's own, tracking-only or receiver-reported per
+/// FilterConfig::measurement_sigma. R = sigma^2 times the variance scale. One definition for the
+/// filter and for linear covariance analysis (src/lincov/), which must use the filter's R.
+struct MeasurementSigmas {
+  double pseudorange;       ///< m
+  double pseudorange_rate;  ///< m/s
+};
+inline MeasurementSigmas measurement_sigmas(const FilterConfig& cfg, const SatelliteObservation& sat) {
+  const bool tracking = cfg.measurement_sigma == MeasurementSigma::kTracking;
+  return {cfg.pseudorange_sigma > 0.0 ? cfg.pseudorange_sigma
+          : tracking                  ? sat.sigma_pseudorange_tracking
+                                      : sat.sigma_pseudorange,
+          cfg.pseudorange_rate_sigma > 0.0 ? cfg.pseudorange_rate_sigma : sat.sigma_pseudorange_rate};
+}
+
 class TightlyCoupledEkf {
  public:
   /// @param[in] cfg              validated here (throws std::invalid_argument)

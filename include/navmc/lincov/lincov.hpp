@@ -36,8 +36,9 @@
 /// (P_f by the rank-one form P - P h^T h P / S, equal to the filter's Joseph form for its own gain). No
 /// innovation gating (LinCov has no innovations).
 ///
-/// Scope: tightly coupled and INS-only filters with init = "truth" (filter.init = "lsq" and the
-/// loosely coupled filter's least-squares fixes are not modelled: run_lincov() throws).
+/// Scope: tightly coupled and INS-only filters with init = "truth" and no fixed initial errors
+/// (filter.init = "lsq", the loosely coupled filter's least-squares fixes and
+/// `[filter.initial_error]` are not modelled: run_lincov() throws).
 /// Plugging in other filter layouts (augmented scale-factor or range-error states): the eps part
 /// is addressed only through state::kStateBlocks offsets, F_f/H/P_f come from the filter's
 /// builders; an augmented layout needs (1) its F_f and its propagate/update of P_f, (2) the

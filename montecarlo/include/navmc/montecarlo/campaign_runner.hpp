@@ -44,6 +44,9 @@ struct RunOptions {
   /// Where the header line goes (campaign, cells x runs, output, size estimate, free space);
   /// nullptr: none.
   std::FILE* header = nullptr;
+  /// After this much wall time (s), one line on `header`: runs done, measured rate and the wall
+  /// time it implies for the remaining runs (not printed when the campaign ends sooner).
+  double estimate_after_s = 10.0;
   /// Free bytes of the file system holding directory `dir` (default: std::filesystem::space's
   /// `available`); injectable so a test can fake a full disk.
   std::function<std::uint64_t(const std::string& dir)> free_space;
