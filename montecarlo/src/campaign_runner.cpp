@@ -25,21 +25,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-std::string host_name() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
-  return buf;
-}
-
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0.0) return "--";
   const long long t = std::llround(s);
@@ -381,7 +366,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
 
   const int threads = opt.threads > 0 ? opt.threads : tbb::info::default_concurrency();
   const std::unique_ptr<ResultsWriter> writer =
-      open_writer(campaign, opt, SessionInfo{utc_now(), host_name(), threads});
+      open_writer(campaign, opt, this_session(threads));
   const std::vector<CellResumeState>& initial = writer->initial_state();
   const std::size_t n_cells = campaign.cells.size();
 
@@ -417,13 +402,13 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
     sink.end_progress();
     const std::uint64_t done = out.runs_done_before + out.runs_done_now;
     sink.finish();
-    writer->close("interrupted", utc_now(), done);
+    writer->close("interrupted", utc_now_iso8601(), done);
     throw std::runtime_error(fmt::format("{}; {} runs are complete; free space and run `navmc run` again with "
                                          "--resume to continue",
                                          e.what(), done));
   } catch (...) {
     try {
-      writer->close("failed", utc_now(), out.runs_done_before + out.runs_done_now);
+      writer->close("failed", utc_now_iso8601(), out.runs_done_before + out.runs_done_now);
     } catch (...) {
     }
     sink.end_progress();
@@ -435,7 +420,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   const std::uint64_t done = out.runs_done_before + out.runs_done_now;
   out.complete = done == out.runs_total;
   out.interrupted = !out.complete && source.stopped();
-  writer->close(out.complete ? "complete" : "interrupted", utc_now(), done);
+  writer->close(out.complete ? "complete" : "interrupted", utc_now_iso8601(), done);
   out.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return out;
 }

@@ -8,9 +8,12 @@
 #include "results_writer_impl.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <limits>
 #include <thread>
 
@@ -178,6 +181,21 @@ void ResultsWriter::close(const std::string& state, const std::string& end_time_
   schema::put(f, schema::root::kState, state);
   schema::put(f, schema::root::kRunsCompleted, static_cast<std::int64_t>(runs_completed));
   f.reset();
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+SessionInfo this_session(int threads) {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "unknown");
+  return SessionInfo{utc_now_iso8601(), host, threads};
 }
 
 }  // namespace navmc::mc

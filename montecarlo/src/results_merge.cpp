@@ -28,21 +28,6 @@ namespace {
 namespace root = schema::root;
 namespace fs = std::filesystem;
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-std::string host_name() {
-  char buf[256] = {};
-  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
-  return buf;
-}
-
 // The campaign-describing root attributes of a file: name -> content hash.
 std::map<std::string, std::uint64_t> campaign_attrs(const h5::Id& f) {
   std::map<std::string, std::uint64_t> m;
@@ -220,7 +205,7 @@ MergeOutcome merge_campaign_files(const MergeOptions& o) {
   check.force = o.force;
   check_output_path(check);
   const SessionLock lock(o.output_path);
-  auto writer = ResultsWriter::create(o.output_path, campaign, SessionInfo{utc_now(), host_name(), 1});
+  auto writer = ResultsWriter::create(o.output_path, campaign, this_session(1));
   auto last_progress = std::chrono::steady_clock::now();
   const std::uint64_t total = static_cast<std::uint64_t>(campaign.runs) * campaign.cells.size();
   try {
@@ -248,14 +233,14 @@ MergeOutcome merge_campaign_files(const MergeOptions& o) {
     }
   } catch (...) {
     try {
-      writer->close("failed", utc_now(), out.runs);
+      writer->close("failed", utc_now_iso8601(), out.runs);
     } catch (...) {
     }
     throw;
   }
   if (o.progress) std::fprintf(o.progress, "\rmerge: %llu/%llu runs\n", static_cast<unsigned long long>(out.runs),
                                static_cast<unsigned long long>(total));
-  writer->close("complete", utc_now(), out.runs);
+  writer->close("complete", utc_now_iso8601(), out.runs);
   writer.reset();
   copy_campaign_root_attrs(*in[0], o.output_path, out.mixed_builds);
   return out;

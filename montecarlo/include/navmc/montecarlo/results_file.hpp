@@ -51,6 +51,10 @@ struct SessionInfo {
   std::string host;
   int threads = 1;
 };
+/// The current UTC time in ISO 8601 ("2026-12-18T13:30:00Z"), as session attributes store it.
+std::string utc_now_iso8601();
+/// This session: start time now, this machine's host name ("unknown" if it has none), `threads`.
+SessionInfo this_session(int threads);
 
 /// Running per-cell tally for the final summary table (independent of the run count in memory).
 struct CellTally {
