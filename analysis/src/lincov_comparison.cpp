@@ -33,6 +33,7 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
   const std::string path = cell.group + "/lincov";
   if (!h5::exists(f, path)) return out;
   const h5::Id g = h5::open_group(f, path);
+  out.group = true;
   if (h5::has_attr(g, "unsupported")) {
     out.unsupported = h5::read_attr_string(g, "unsupported");
     return out;
@@ -94,7 +95,10 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
 
 std::string lincov_markdown(const LinCovComparison& c) {
   if (!c.unsupported.empty()) return "### LinCov\n\nNo LinCov prediction for this cell: " + c.unsupported + ".\n\n";
-  if (!c.present) return "";
+  if (!c.group) return "";
+  if (!c.present)
+    return "### Ensemble against LinCov\n\nNo verdict: fewer than 2 runs in the statistics, or no record epoch "
+           "shared with the LinCov prediction.\n\n";
   std::string md = "### Ensemble against LinCov\n\n";
   md += fmt::format(
       "Ensemble RMS / LinCov RMS of every NED component at {} record epochs ({} runs): band "
@@ -121,6 +125,11 @@ std::string lincov_markdown(const LinCovComparison& c) {
   }
   md += "\n(ranges of ensemble RMS / LinCov RMS over each block of epochs)\n\n";
   return md;
+}
+
+const char* lincov_outcome(const LinCovComparison& c) {
+  if (!c.present) return "no verdict";
+  return c.outside == 0 ? "agrees" : "disagrees";
 }
 
 }  // namespace navmc::analysis

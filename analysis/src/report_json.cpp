@@ -2,6 +2,8 @@
 // scripts/paper_table.py). Non-finite numbers are written as null (nlohmann/json's rule).
 #include "report_parts.hpp"
 
+#include "navmc/analysis/lincov_comparison.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -228,6 +230,28 @@ Json cell(const CellAnalysis& a) {
   return j;
 }
 
+// The cell's ensemble against its LinCov prediction (null without `[output] lincov`).
+Json lincov_json(const LinCovComparison& c) {
+  if (!c.group) return nullptr;
+  Json j;
+  j["outcome"] = lincov_outcome(c);
+  if (!c.unsupported.empty()) j["unsupported"] = c.unsupported;
+  if (!c.present) return j;
+  j["runs"] = c.runs;
+  j["alpha_family"] = c.alpha;
+  j["ratio_band"] = Json::array({c.band_lo, c.band_hi});
+  j["tests"] = c.tests;
+  j["outside"] = c.outside;
+  j["filter_sigma_outside"] = c.filter_outside;
+  j["components"] = kNedComponentNames;
+  Json blocks = Json::array();
+  for (const LinCovBlock& b : c.blocks)
+    blocks.push_back({{"t_s", Json::array({b.t0, b.t1})}, {"ratio_min", b.ratio_min}, {"ratio_max", b.ratio_max},
+                      {"outside", b.outside}});
+  j["blocks"] = blocks;
+  return j;
+}
+
 Json header(const ReportContext& ctx) {
   const CampaignFile& f = ctx.file;
   Json j;
@@ -267,7 +291,11 @@ Json header(const ReportContext& ctx) {
 void write_summary_json(const ReportContext& ctx, const std::string& path) {
   Json j = header(ctx);
   Json cells = Json::array();
-  for (const CellAnalysis& a : ctx.cells) cells.push_back(cell(a));
+  for (const CellAnalysis& a : ctx.cells) {
+    Json cj = cell(a);
+    cj["lincov"] = lincov_json(compare_with_lincov(ctx.file, a.info, ctx.opt.alpha));
+    cells.push_back(std::move(cj));
+  }
   j["cells"] = cells;
   Json comps = Json::array();
   for (const CellComparison& c : ctx.comparisons)

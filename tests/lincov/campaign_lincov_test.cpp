@@ -59,6 +59,10 @@ TEST(CampaignLinCov, CellsCarryLinCovAndTheAnalysisComparesWithIt) {
   EXPECT_GT(r.filter_outside, 0);
   EXPECT_FALSE(l.present);
   EXPECT_NE(l.unsupported.find("loose"), std::string::npos) << l.unsupported;
+  // summary.json's "lincov" outcome: an unsupported cell is no verdict, never agreement.
+  EXPECT_TRUE(m.group && r.group && l.group);
+  EXPECT_STREQ(analysis::lincov_outcome(m), "agrees");
+  EXPECT_STREQ(analysis::lincov_outcome(l), "no verdict");
   EXPECT_NE(analysis::lincov_markdown(r).find("Ensemble against LinCov"), std::string::npos);
   fs::remove_all(dir);
 }

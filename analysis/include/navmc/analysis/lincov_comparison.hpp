@@ -25,7 +25,8 @@ struct LinCovBlock {
 };
 
 struct LinCovComparison {
-  bool present = false;        ///< the cell has a LinCov group with data
+  bool group = false;          ///< the cell has a LinCov group (`[output] lincov`)
+  bool present = false;        ///< ... with data, compared with an ensemble of >= 2 runs
   std::string unsupported;     ///< LinCov's reason when the cell could not be analysed
   long long runs = 0;          ///< N (fewest runs of any epoch in the statistics)
   double alpha = 0.01;         ///< family-wise level
@@ -44,5 +45,9 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
 
 /// Markdown section of a report ("" when the cell has no LinCov group).
 std::string lincov_markdown(const LinCovComparison& c);
+
+/// "agrees" (every value in its band), "disagrees" (nonlinearity diagnostic) or "no verdict"
+/// (a LinCov group but no ensemble to compare, or LinCov unsupported for the cell).
+const char* lincov_outcome(const LinCovComparison& c);
 
 }  // namespace navmc::analysis
