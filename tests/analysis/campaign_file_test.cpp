@@ -4,6 +4,8 @@
 // (independently of navmc's own HDF5 layer).
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include "navmc/analysis/campaign_file.hpp"
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/campaign_runner.hpp"
@@ -24,22 +26,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("navmc_campaign_file_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-
-// Removes the files when the tests are done.
-class RemoveTempDir : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(temp_dir()); }
-};
-[[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new RemoveTempDir);
+fs::path temp_dir() { return test::scratch_dir("navmc_campaign_file"); }
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new test::RemoveScratchDir(&temp_dir));
 
 // Two cells (tight, loose) of two 5 s stationary runs, `store` = "full" or "summary".
 std::string written(const std::string& store) {

@@ -4,6 +4,8 @@
 // later objects removed and the version set back) with its fallback rule.
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include "navmc/analysis/cell_analysis.hpp"
 #include "navmc/config/toml_table.hpp"
 #include "navmc/montecarlo/campaign.hpp"
@@ -32,21 +34,9 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("navmc_format11_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-// Removes the files when the tests are done.
-class RemoveTempDir : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(temp_dir()); }
-};
-[[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new RemoveTempDir);
+fs::path temp_dir() { return test::scratch_dir("navmc_format11"); }
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new test::RemoveScratchDir(&temp_dir));
 
 // ci-consistency.toml with 3 runs per cell and `output_extra` appended to [output].
 std::string run_ci(const std::string& name, const std::string& output_extra) {

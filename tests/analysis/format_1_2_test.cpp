@@ -4,6 +4,8 @@
 // (outages and a jammer plateau of 15 s from t = 20 s; J/S > 0 on (15, 40) s).
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include "../montecarlo/denial_campaign.hpp"
 
 #include "navmc/analysis/campaign_file.hpp"
@@ -27,20 +29,9 @@ namespace {
 namespace fs = std::filesystem;
 
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("navmc_format12_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
-class RemoveTempDir : public ::testing::Environment {
- public:
-  void TearDown() override { fs::remove_all(temp_dir()); }
-};
-[[maybe_unused]] ::testing::Environment* const kCleanup = ::testing::AddGlobalTestEnvironment(new RemoveTempDir);
+fs::path temp_dir() { return test::scratch_dir("navmc_format12"); }
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new test::RemoveScratchDir(&temp_dir));
 
 const mc::Campaign& campaign() {
   static const mc::Campaign c = mc::parse_campaign_string(test::denial_campaign("summary"), "denial.toml", "");

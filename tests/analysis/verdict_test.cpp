@@ -9,6 +9,8 @@
 // navmc to show what it did).
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include "navmc/config/python_script.hpp"
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/campaign_runner.hpp"
@@ -44,15 +46,7 @@ std::string exe() {
   return e && *e ? e : NAVMC_EXE;
 }
 
-fs::path temp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("navmc_verdict_" + std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+fs::path temp_dir() { return test::scratch_dir("navmc_verdict"); }
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
