@@ -9,6 +9,7 @@ find_package(nlohmann_json 3.10 CONFIG REQUIRED)
 add_library(navmc_analysis STATIC
   src/statistics.cpp
   src/campaign_file.cpp
+  src/denial_window.cpp
   src/file_state.cpp
   src/cell_common.cpp
   src/cell_stats.cpp
