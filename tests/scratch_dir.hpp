@@ -4,6 +4,8 @@
 //   std::filesystem::path temp_dir() { return test::scratch_dir("navmc_my_test"); }
 //   [[maybe_unused]] ::testing::Environment* const kCleanup =
 //       ::testing::AddGlobalTestEnvironment(new test::RemoveScratchDir(&temp_dir));
+//
+// or one directory per test, removed with the object: `test::TestDir d("navmc_my_test");`.
 
 #include <gtest/gtest.h>
 
@@ -33,6 +35,26 @@ class RemoveScratchDir : public ::testing::Environment {
 
  private:
   std::filesystem::path (*dir_)();
+};
+
+/// `<system temp>/<prefix>_<suite>_<test>_<pid>` for the running test, created empty and
+/// removed with the object.
+class TestDir {
+ public:
+  explicit TestDir(const std::string& prefix) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string test = info ? std::string(info->test_suite_name()) + "_" + info->name() : "none";
+    path_ = std::filesystem::temp_directory_path() / (prefix + "_" + test + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TestDir() { std::filesystem::remove_all(path_); }
+  TestDir(const TestDir&) = delete;
+  TestDir& operator=(const TestDir&) = delete;
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
 };
 
 }  // namespace navmc::test

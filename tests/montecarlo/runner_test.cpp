@@ -12,6 +12,8 @@
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -31,21 +33,8 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kCi = std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns/ci-tiny.toml";
 
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            (std::string("navmc_mc_") + info->test_suite_name() + "_" + info->name() + "_" +
-             std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
+struct TempDir : test::TestDir {
+  TempDir() : TestDir("navmc_mc") {}
 };
 
 CampaignOutcome run(const Campaign& c, const std::string& out, int threads, long long stop_after = -1,

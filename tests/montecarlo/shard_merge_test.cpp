@@ -15,6 +15,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -28,19 +30,8 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kCi = std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns/ci-tiny.toml";
 
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / (std::string("navmc_shard_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
+struct TempDir : test::TestDir {
+  TempDir() : TestDir("navmc_shard") {}
 };
 
 std::string text_of(const std::string& path) {

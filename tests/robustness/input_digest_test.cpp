@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -33,17 +35,8 @@ std::string read_text(const std::string& path) {
 
 void write_text(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
 
-class Dir {
- public:
-  Dir() : path_(fs::temp_directory_path() / ("navmc_input_digest_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~Dir() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
+struct Dir : test::TestDir {
+  Dir() : TestDir("navmc_input_digest") {}
 };
 
 CampaignOutcome run(const Campaign& c, const std::string& out, long long stop_after, bool resume) {

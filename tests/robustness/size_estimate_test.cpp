@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "scratch_dir.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -20,17 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class Dir {
- public:
-  Dir() : path_(fs::temp_directory_path() / ("navmc_size_estimate_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~Dir() { fs::remove_all(path_); }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
+struct Dir : test::TestDir {
+  Dir() : TestDir("navmc_size_estimate") {}
 };
 
 std::string ci_tiny_text() {
