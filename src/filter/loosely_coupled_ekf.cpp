@@ -4,6 +4,19 @@
 
 namespace navmc::filter {
 
+bool whitened_fix_rows(const Eigen::Matrix<double, 6, 6>& cov, Eigen::Matrix<double, 6, 6>& L,
+                       Eigen::Matrix<double, 6, state::kNxInertial>& Hw) {
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(0.5 * (cov + cov.transpose()));
+  if (!cov.allFinite() || llt.info() != Eigen::Success) return false;
+  L = llt.matrixL();
+  Eigen::Matrix<double, 6, state::kNxInertial> H = Eigen::Matrix<double, 6, state::kNxInertial>::Zero();
+  H.block<3, 3>(0, state::kPos).setIdentity();
+  H.block<3, 3>(3, state::kVel).setIdentity();
+  // Whitening with the lower Cholesky factor: L^-1 H (triangular solve, no inverse).
+  Hw = llt.matrixL().solve(H);
+  return true;
+}
+
 LooselyCoupledEkf::LooselyCoupledEkf(const FilterConfig& cfg, const EarthModel& earth,
                                      const NavState& initial_estimate,
                                      const InertialBiases& initial_biases,
@@ -19,9 +32,10 @@ UpdateResult LooselyCoupledEkf::update(const PositionVelocityFix& fix) {
   }
   using Mat6 = Eigen::Matrix<double, 6, 6>;
   using Vec6 = Eigen::Matrix<double, 6, 1>;
-  const Eigen::LLT<Mat6> llt(0.5 * (fix.cov + fix.cov.transpose()));
-  if (!fix.cov.allFinite() || llt.info() != Eigen::Success || !fix.r_eb_e.allFinite() ||
-      !fix.v_eb_e.allFinite()) {
+  using Mat6xN = Eigen::Matrix<double, 6, state::kNxInertial>;
+  Mat6 L;
+  Mat6xN Hw;
+  if (!whitened_fix_rows(fix.cov, L, Hw) || !fix.r_eb_e.allFinite() || !fix.v_eb_e.allFinite()) {
     res.n_rejected = 6;
     res.health = core_.health();
     return res;
@@ -35,13 +49,7 @@ UpdateResult LooselyCoupledEkf::update(const PositionVelocityFix& fix) {
   Vec6 z;
   z.head<3>() = core_.nav().r_eb_e - fix.r_eb_e;
   z.tail<3>() = core_.nav().v_eb_e - fix.v_eb_e;
-  using Mat6xN = Eigen::Matrix<double, 6, state::kNxInertial>;
-  Mat6xN H = Mat6xN::Zero();
-  H.block<3, 3>(0, state::kPos).setIdentity();
-  H.block<3, 3>(3, state::kVel).setIdentity();
-  // Whitening with the lower Cholesky factor: L^-1 z, L^-1 H (triangular solves, no inverse).
-  const Vec6 zw = llt.matrixL().solve(z);
-  const Mat6xN Hw = llt.matrixL().solve(H);
+  const Vec6 zw = L.triangularView<Eigen::Lower>().solve(z);
   res.scalars.reserve(6);
   for (int i = 0; i < 6; ++i) {
     ScalarInnovation s = core_.process_scalar(Hw.row(i), zw(i), 1.0);

@@ -41,6 +41,26 @@ Eigen::Matrix4d normal_matrix(std::span<const SatelliteObservation> sats, const 
   return N;
 }
 
+bool lsq_gain(std::span<const SatelliteObservation> sats, const Eigen::Vector3d& r_eb_e, bool rate,
+              Eigen::Matrix<double, 4, Eigen::Dynamic>& A, const LsqOptions& options) {
+  if (sats.size() < 4) return false;
+  Eigen::Matrix<double, 4, Eigen::Dynamic> GtW(4, static_cast<Eigen::Index>(sats.size()));
+  Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+  for (std::size_t j = 0; j < sats.size(); ++j) {
+    const SatelliteObservation& s = sats[j];
+    const LineOfSight los = line_of_sight(s.r_ej_e, s.v_ej_e, r_eb_e, Eigen::Vector3d::Zero());
+    Eigen::Vector4d g;
+    g << -los.u_bj_e, 1.0;
+    const double w = weight(rate ? s.sigma_pseudorange_rate : s.sigma_pseudorange, options.weighted);
+    GtW.col(static_cast<Eigen::Index>(j)) = w * g;
+    N.noalias() += w * g * g.transpose();
+  }
+  Eigen::Matrix4d N_inv;
+  if (!detail::invert_spd4(N, N_inv)) return false;
+  A = N_inv * GtW;
+  return true;
+}
+
 PositionSolution solve_position(std::span<const SatelliteObservation> sats, const Eigen::Vector3d& r_guess,
                                 double clock_guess, const LsqOptions& options, const EarthModel& earth) {
   PositionSolution sol;

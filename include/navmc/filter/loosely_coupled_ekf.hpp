@@ -32,6 +32,12 @@ struct PositionVelocityFix {
 /// Minimum satellites for a loosely coupled update.
 inline constexpr int kMinSatellitesLc = 4;
 
+/// The whitened measurement of a fix with covariance `cov` (R = L L^T, L lower): L and the rows
+/// Hw = L^-1 [I6 0] (position, velocity) that update() processes as six scalars with R = 1.
+/// Shared with linear covariance analysis. @return false if `cov` is not positive definite
+bool whitened_fix_rows(const Eigen::Matrix<double, 6, 6>& cov, Eigen::Matrix<double, 6, 6>& L,
+                       Eigen::Matrix<double, 6, state::kNxInertial>& Hw);
+
 class LooselyCoupledEkf {
  public:
   /// @param[in] P0 15x15 initial error covariance (SPD), e.g.

@@ -55,6 +55,14 @@ struct VelocitySolution {
 Eigen::Matrix4d normal_matrix(std::span<const SatelliteObservation> sats,
                               const Eigen::Vector3d& r_eb_e, bool weighted);
 
+/// The linear map of the least-squares solutions near r_eb_e (ECEF, m): for small measurement
+/// errors d, the solution error is A d with A = (G^T W G)^-1 G^T W (4 x n, rows: position (m) and
+/// clock bias (m) for the pseudoranges; velocity (m/s) and clock drift (m/s) for the rates, with
+/// `rate`), G and W as in solve_position / solve_velocity. For linear covariance analysis.
+/// @return false (A untouched) with fewer than 4 satellites or a singular geometry
+bool lsq_gain(std::span<const SatelliteObservation> sats, const Eigen::Vector3d& r_eb_e, bool rate,
+              Eigen::Matrix<double, 4, Eigen::Dynamic>& A, const LsqOptions& options = {});
+
 /// @param r_guess, clock_guess  starting point (the Earth centre works for GPS)
 PositionSolution solve_position(std::span<const SatelliteObservation> sats,
                                 const Eigen::Vector3d& r_guess = Eigen::Vector3d::Zero(),
