@@ -33,14 +33,16 @@ LinCovNed lincov_ned(const lincov::NominalPass& nominal, const lincov::LinCovRes
   LinCovNed out;
   for (const lincov::LinCovRecord& r : result.records) {
     const lincov::NedMoments m = lincov::ned_moments(r, nominal.epochs[r.epoch].truth);
-    std::array<double, 9> a{}, b{};
+    std::array<double, 9> a{}, b{}, mu{};
     for (int c = 0; c < 9; ++c) {
       a[static_cast<std::size_t>(c)] = std::sqrt(std::max(m.error(c, c), 0.0));
       b[static_cast<std::size_t>(c)] = std::sqrt(std::max(m.filter(c, c), 0.0));
+      mu[static_cast<std::size_t>(c)] = m.mean(c);
     }
     out.t.push_back(r.t);
     out.rms.push_back(a);
     out.sigma.push_back(b);
+    out.mean.push_back(mu);
   }
   return out;
 }
@@ -51,12 +53,15 @@ void write_lincov_group(const h5::Id& parent, const std::string& name, const Sce
   const h5::Id g = h5::create_group(parent, name);
   const auto K = static_cast<hsize_t>(result.records.size());
   const auto n = static_cast<hsize_t>(result.n_states);
-  std::vector<double> t, moment, cov, rms, sigma;
+  std::vector<double> t, moment, cov, rms, sigma, mean, variance;
   for (const lincov::LinCovRecord& r : result.records) {
     t.push_back(r.t);
     for (hsize_t i = 0; i < n; ++i) {
       const auto ii = static_cast<Eigen::Index>(i);
+      const double mu = r.error_mean.size() > ii ? r.error_mean(ii) : 0.0;
       rms.push_back(std::sqrt(std::max(r.error_moment(ii, ii), 0.0)));
+      mean.push_back(mu);
+      variance.push_back(std::max(r.error_moment(ii, ii) - mu * mu, 0.0));
       sigma.push_back(std::sqrt(std::max(r.filter_covariance(ii, ii), 0.0)));
       for (hsize_t j = 0; j < n; ++j) {
         moment.push_back(r.error_moment(ii, static_cast<Eigen::Index>(j)));
@@ -65,13 +70,17 @@ void write_lincov_group(const h5::Id& parent, const std::string& name, const Sce
     }
   }
   const LinCovNed ned = lincov_ned(nominal, result);
-  std::vector<double> ned_rms, ned_sigma, lo, hi;
+  std::vector<double> ned_rms, ned_sigma, ned_mean, ned_variance, lo, hi;
   for (std::size_t k = 0; k < ned.t.size(); ++k)
     for (std::size_t c = 0; c < 9; ++c) {
       ned_rms.push_back(ned.rms[k][c]);
       ned_sigma.push_back(ned.sigma[k][c]);
+      ned_mean.push_back(ned.mean[k][c]);
+      ned_variance.push_back(std::max(ned.rms[k][c] * ned.rms[k][c] - ned.mean[k][c] * ned.mean[k][c], 0.0));
       if (options.runs_equivalent > 0) {
-        const lincov::RmsBand b = lincov::rms_band(ned.rms[k][c], options.runs_equivalent, options.band_alpha);
+        const double mu = ned.mean[k][c];
+        const double sd = std::sqrt(std::max(ned.rms[k][c] * ned.rms[k][c] - mu * mu, 0.0));
+        const lincov::RmsBand b = lincov::rms_band(mu, sd, options.runs_equivalent, options.band_alpha);
         lo.push_back(b.lo);
         hi.push_back(b.hi);
       }
@@ -81,7 +90,11 @@ void write_lincov_group(const h5::Id& parent, const std::string& name, const Sce
   put(g, "filter_covariance", cov, {K, n, n});
   put(g, "rms", rms, {K, n});
   put(g, "sigma", sigma, {K, n});
+  put(g, "mean", mean, {K, n});
+  put(g, "variance", variance, {K, n});
   put(g, "ned_rms", ned_rms, {K, 9});
+  put(g, "ned_mean", ned_mean, {K, 9});
+  put(g, "ned_variance", ned_variance, {K, 9});
   put(g, "ned_sigma", ned_sigma, {K, 9});
   if (options.runs_equivalent > 0) {
     put(g, "ned_rms_band_lo", lo, {K, 9});

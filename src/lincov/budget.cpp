@@ -19,6 +19,26 @@ BudgetValues budget_values(const LinCovRecord& r, const NavState& truth) {
   return v;
 }
 
+namespace {
+
+// The budget quantities of the symmetrised product of two NED mean vectors (a b^T + b a^T) / 2.
+BudgetValues mean_product_values(const Eigen::Matrix<double, 9, 1>& a, const Eigen::Matrix<double, 9, 1>& b) {
+  const Eigen::Matrix<double, 9, 1> p = a.cwiseProduct(b);
+  BudgetValues v{};
+  v[kHorizontalPosition] = p(0) + p(1);
+  v[kVerticalPosition] = p(2);
+  v[kHorizontalVelocity] = p(3) + p(4);
+  v[kVerticalVelocity] = p(5);
+  v[kRoll] = p(6);
+  v[kPitch] = p(7);
+  v[kYaw] = p(8);
+  return v;
+}
+
+bool deterministic(SourceGroup g) { return g == SourceGroup::kDeterministicImu || g == SourceGroup::kInitialFixed; }
+
+}  // namespace
+
 std::vector<BudgetTime> budget_times(const Scenario& s, const NominalPass& nominal, const std::vector<double>& at_s) {
   if (nominal.epochs.empty()) throw std::invalid_argument("budget: the nominal pass has no GPS epoch");
   const double dt = nominal.gps_interval;
@@ -62,9 +82,11 @@ Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::
   Budget b;
   b.times = times;
   const LinCovResult all = run_lincov(s, nominal);
+  std::vector<Eigen::Matrix<double, 9, 1>> all_mean;
   for (const LinCovRecord& r : all.records) {
     b.t.push_back(r.t);
     b.total.push_back(budget_values(r, nominal.epochs[r.epoch].truth));
+    all_mean.push_back(ned_moments(r, nominal.epochs[r.epoch].truth).mean);
   }
   for (const BudgetTime& bt : times) {
     const auto it = std::min_element(b.t.begin(), b.t.end(), [&](double x, double y) { return std::abs(x - bt.t) < std::abs(y - bt.t); });
@@ -79,7 +101,11 @@ Budget compute_budget(const Scenario& s, const NominalPass& nominal, const std::
       std::vector<BudgetValues> v;
       bool nonzero = false;
       for (std::size_t k = 0; k < one.records.size(); ++k) {
-        v.push_back(budget_values(one.records[k], nominal.epochs[one.records[k].epoch].truth));
+        const NavState& truth = nominal.epochs[one.records[k].epoch].truth;
+        // A deterministic group's pass holds m_g m_g^T only; its share of the total mean square
+        // m^T m is m_g^T m (the shares of all groups add up to it; m_g^T m_g when it is alone).
+        v.push_back(deterministic(g.id) ? mean_product_values(ned_moments(one.records[k], truth).mean, all_mean[k])
+                                        : budget_values(one.records[k], truth));
         for (std::size_t q = 0; q < kBudgetQuantities; ++q) {
           sum[k][q] += v.back()[q];
           nonzero = nonzero || v.back()[q] != 0.0;

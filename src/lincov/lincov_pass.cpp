@@ -2,11 +2,14 @@
 #include "navmc/lincov/lincov.hpp"
 
 #include "augmented_state.hpp"
+#include "initial_condition.hpp"
 
+#include "navmc/filter/loosely_coupled_ekf.hpp"
 #include "navmc/filter/process_model.hpp"
 #include "navmc/filter/state_layout.hpp"
 #include "navmc/filter/tc_measurement_model.hpp"
 #include "navmc/filter/tightly_coupled_ekf.hpp"
+#include "navmc/gnss/lsq_solution.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -19,19 +22,10 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 std::optional<std::string> lincov_unsupported(const Scenario& s) {
-  if (s.coupling == Coupling::kLoose) {
-    return std::string("filter.coupling = \"loose\": LinCov does not model the least-squares fixes "
-                       "of the loosely coupled filter (use \"tight\" or \"ins-only\")");
-  }
-  if (s.init != InitMode::kTruthPlusP0) {
-    return std::string("filter.init = \"lsq\": LinCov needs the initial error drawn from P0 "
-                       "(filter.init = \"truth\")");
-  }
-  if (s.initial_error.any()) {
-    // The fixed errors would enter as m m^T in the initial second moment; not modelled yet.
-    return std::string("[filter.initial_error]: LinCov models initial errors drawn from P0 only "
-                       "(remove the fixed initial errors)");
-  }
+  // Every coupling, init mode and fixed initial error of today's filters is modelled. A filter
+  // with optional state blocks (augmented states) must be refused here, naming its key, until
+  // the eps part knows its layout (lincov.hpp, "Plugging in other filter layouts").
+  (void)s;
   return std::nullopt;
 }
 
@@ -73,9 +67,14 @@ class Pass {
   void propagate(const NominalInterval& iv);
   void continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector<int>& sub) const;
   void update(const NominalEpoch& ep);
+  void tight_update(const NominalEpoch& ep);
+  void loose_update(const NominalEpoch& ep);
+  void add_noise_states(const NominalEpoch& ep);
   void scalar_update(const VectorXd& h, double R_f, double R_true);
   void add_range_states(const NominalEpoch& ep);
   void drop_range_states(std::int64_t epoch_index);
+  void lsq_initialise();
+  void drop_noise_states();
 
   const Scenario& s_;
   const NominalPass& nom_;
@@ -90,8 +89,12 @@ class Pass {
   std::array<bool, kGpsErrorSourceCount> gps_on_{};
   std::array<double, kGpsErrorSourceCount> gps_phi_{};
   MatrixXd C_;   // E[z z^T]
+  VectorXd m_;   // E[z]: the deterministic part, through the same maps without noise
   MatrixXd Pf_;  // filter covariance
   int max_aug_ = 0;
+  // filter.init = "lsq": the t = 0 tracking noise of every satellite (pseudorange, rate), the last
+  // n_noise_ states of z until the t = 0 update has used it (it is in the fix and in that update).
+  int n_noise_ = 0;
 };
 
 void Pass::initialise() {
@@ -99,45 +102,125 @@ void Pass::initialise() {
   C_ = MatrixXd::Zero(n0, n0);
   const state::StateCov P0 = s_.filter.initial_covariance();
   Pf_ = P0.topLeftCorner(nf_, nf_);
-  // Initial estimate = truth + error drawn from P0 for position, velocity, attitude and clock.
+  const detail::FixedInitialError fix =
+      detail::fixed_initial_error(s_.initial_error, nom_.epochs.front().truth, earth_);
+  const auto fixed = [&](int i) { return fix.fixed[static_cast<std::size_t>(i)]; };
+  // Initial estimate = truth + error drawn from P0 for position, velocity, attitude and clock;
+  // a fixed component replaces its draw (the run draws all of P0, then overwrites).
   const auto block = [&](SourceGroup g, int off, int size) {
-    if (on(g)) C_.block(off, off, size, size) += P0.block(off, off, size, size);
+    if (!on(g)) return;
+    for (int i = off; i < off + size; ++i)
+      for (int j = off; j < off + size; ++j)
+        if (!fixed(i) && !fixed(j)) C_(i, j) += P0(i, j);
   };
   block(SourceGroup::kInitialPosition, state::kPos, 3);
   block(SourceGroup::kInitialVelocity, state::kVel, 3);
   block(SourceGroup::kInitialAttitude, state::kAtt, 3);
   if (nf_ == state::kNx) block(SourceGroup::kInitialClock, state::kClkBias, 2);
-  // Bias estimates start at 0: eps_b(0) = -b_true(0). Random parts per group, then the
-  // deterministic means as one outer product (they have cross moments).
-  VectorXd m = VectorXd::Zero(n0);
-  bool any_mean = false;
+  // Bias estimates start at 0: eps_b(0) = -b_true(0), unless fixed: then eps_b(0) = fix and the
+  // truth bias enters eps_b only through its later dynamics (the u states). Random parts per
+  // group, then the deterministic means as one outer product (they have cross moments).
+  m_ = VectorXd::Zero(n0);
+  if (on(SourceGroup::kInitialFixed))
+    for (int i = 0; i < nf_; ++i)
+      if (fixed(i)) m_(i) = fix.value(i);
   int slot = nf_;
   for (const UComponent& u : truth_.imu) {
     const bool bias = u.c.kind == ImuComponentKind::kBiasConstant ||
                       u.c.kind == ImuComponentKind::kBiasGaussMarkov ||
                       u.c.kind == ImuComponentKind::kBiasRandomWalk;
+    const bool in_eps = bias && !fixed(u.eps_row);
     const bool in_u = this->in_u(u);
     const double var = on_u(u) ? u.c.variance : 0.0;
     const double mean = on(SourceGroup::kDeterministicImu) ? u.c.mean : 0.0;
-    if (bias) C_(u.eps_row, u.eps_row) += var;
-    if (bias && mean != 0.0) {
-      m(u.eps_row) -= mean;
-      any_mean = true;
+    if (in_eps) {
+      C_(u.eps_row, u.eps_row) += var;
+      m_(u.eps_row) -= mean;
     }
     if (in_u) {
       C_(slot, slot) += var;
-      if (bias) {
+      if (in_eps) {
         C_(u.eps_row, slot) -= var;
         C_(slot, u.eps_row) -= var;
       }
-      if (mean != 0.0) {
-        m(slot) = mean;
-        any_mean = true;
-      }
+      m_(slot) = mean;
       ++slot;
     }
   }
-  if (any_mean) C_ += m * m.transpose();
+  C_ += m_ * m_.transpose();
+  if (s_.init == InitMode::kLeastSquares) lsq_initialise();
+}
+
+// The run replaces position, velocity and clock by the least-squares fix at t = 0 (after any
+// fixed initial error): their error is A e, A = (G^T W G)^-1 G^T W at the truth, e the t = 0
+// pseudorange errors (slant GPS error states + tracking noise; the receiver clock cancels in
+// the clock column) and rate errors (tracking noise). z -> T z with T = I except those rows.
+void Pass::lsq_initialise() {
+  const NominalEpoch& ep0 = nom_.epochs.front();
+  std::vector<SatelliteObservation> obs;
+  for (const NominalSatellite& sat : ep0.sats) obs.push_back(sat.obs);
+  Eigen::Matrix<double, 4, Eigen::Dynamic> Ap, Av;
+  if (!lsq_gain(obs, ep0.truth.r_eb_e, false, Ap))
+    throw std::invalid_argument("filter.init = \"lsq\": no least-squares fix at t = 0 (" +
+                                std::to_string(obs.size()) +
+                                " satellites or singular geometry; the Monte Carlo runs fail too)");
+  // The run keeps the drawn velocity and drift when the velocity solution fails.
+  const bool vel_ok = lsq_gain(obs, ep0.truth.r_eb_e, true, Av);
+  add_range_states(ep0);
+  add_noise_states(ep0);
+  const int base = n() - n_noise_;
+  const int m = static_cast<int>(obs.size());
+  const bool clock = nf_ == state::kNx;
+  MatrixXd T = MatrixXd::Identity(n(), n());
+  T.middleRows(state::kPos, 3).setZero();
+  if (clock) T.row(state::kClkBias).setZero();
+  if (vel_ok) {
+    T.middleRows(state::kVel, 3).setZero();
+    if (clock) T.row(state::kClkDrift).setZero();
+  }
+  for (int j = 0; j < m; ++j) {
+    const NominalSatellite& sat = ep0.sats[static_cast<std::size_t>(j)];
+    const auto add = [&](int col, double scale) {
+      T.block<3, 1>(state::kPos, col) += scale * Ap.col(j).head<3>();
+      if (clock) T(state::kClkBias, col) += scale * Ap(3, j);
+    };
+    for (std::size_t k = 0; k < r_.size(); ++k)
+      if (r_[k].prn == sat.obs.prn) add(nf_ + nu_ + static_cast<int>(k), sat.slant[static_cast<std::size_t>(r_[k].source)]);
+    add(base + 2 * j, 1.0);
+    if (vel_ok) {
+      T.block<3, 1>(state::kVel, base + 2 * j + 1) = Av.col(j).head<3>();
+      if (clock) T(state::kClkDrift, base + 2 * j + 1) = Av(3, j);
+    }
+  }
+  C_ = T * C_ * T.transpose();
+  C_ = 0.5 * (C_ + C_.transpose()).eval();
+  m_ = T * m_;
+}
+
+// The epoch's white tracking noise as states (pseudorange, rate per satellite, after the range
+// states), for measurements that mix it (a least-squares fix) or reuse it (lsq init + t = 0 update).
+void Pass::add_noise_states(const NominalEpoch& ep) {
+  const int base = n();
+  const int m = static_cast<int>(ep.sats.size());
+  n_noise_ = 2 * m;
+  C_.conservativeResize(base + n_noise_, base + n_noise_);
+  C_.rightCols(n_noise_).setZero();
+  C_.bottomRows(n_noise_).setZero();
+  m_.conservativeResize(base + n_noise_);
+  m_.tail(n_noise_).setZero();
+  const bool track = on(SourceGroup::kTracking);
+  for (int j = 0; j < m; ++j) {
+    C_(base + 2 * j, base + 2 * j) = track ? ep.sats[static_cast<std::size_t>(j)].tracking_var_rho : 0.0;
+    C_(base + 2 * j + 1, base + 2 * j + 1) = track ? ep.sats[static_cast<std::size_t>(j)].tracking_var_rate : 0.0;
+  }
+}
+
+void Pass::drop_noise_states() {
+  if (n_noise_ == 0) return;
+  const int k = n() - n_noise_;
+  C_.conservativeResize(k, k);
+  m_.conservativeResize(k);
+  n_noise_ = 0;
 }
 
 // Continuous process noise of [eps; noisy u]: `sub` lists the z indices of that sub-system.
@@ -228,6 +311,10 @@ void Pass::propagate(const NominalInterval& iv) {
   C_.topRows(nf_) = Re;
   C_.topLeftCorner(nf_, nf_) = 0.5 * (Cee + Cee.transpose());
   C_.bottomLeftCorner(nz - nf_, nf_) = Re.rightCols(nz - nf_).transpose();
+  VectorXd me = Phi_f * m_.head(nf_);
+  if (nu_ > 0) me.noalias() += Phi_fu * m_.segment(nf_, nu_);
+  m_.tail(nz - nf_) = d.asDiagonal() * m_.tail(nz - nf_);
+  m_.head(nf_) = me;
 
   // Q_d on [eps; noisy u] (third-order Taylor of the Van Loan integral, process_model.hpp).
   MatrixXd Qc;
@@ -266,6 +353,8 @@ void Pass::add_range_states(const NominalEpoch& ep) {
       C_.row(k).setZero();
       C_.col(k).setZero();
       C_(k, k) = 1.0;
+      m_.conservativeResize(k + 1);
+      m_(k) = 0.0;
       r_.push_back({s.obs.prn, static_cast<int>(e)});
     }
 }
@@ -282,6 +371,7 @@ void Pass::drop_range_states(std::int64_t epoch_index) {
   }
   if (kept.size() == r_.size()) return;
   C_ = C_(keep, keep).eval();
+  m_ = m_(keep).eval();
   r_ = std::move(kept);
 }
 
@@ -300,16 +390,79 @@ void Pass::scalar_update(const VectorXd& h, double R_f, double R_true) {
   C_.topRows(nf_).noalias() -= K * g.transpose();
   C_.leftCols(nf_).noalias() -= g * K.transpose();
   C_.topLeftCorner(nf_, nf_).noalias() += (s + R_true) * K * K.transpose();
+  // The measurement noise has zero mean: the mean goes through A alone.
+  m_.head(nf_) -= K * h.dot(m_);
 }
 
 void Pass::update(const NominalEpoch& ep) {
-  if (ep.sats.empty() || nf_ != state::kNx) return;
+  if (ep.sats.empty()) return;
+  if (s_.coupling == Coupling::kTight) tight_update(ep);
+  if (s_.coupling == Coupling::kLoose) loose_update(ep);
+}
+
+// The loosely coupled filter's update: z = [r_hat - r_fix; v_hat - v_fix] with the fix's errors
+// A e (lsq_gain() at the truth: slant GPS error states and tracking noise, the clock cancels),
+// whitened by the fix covariance's Cholesky factor as the filter does (whitened_fix_rows()), six
+// scalars with R = 1. The fix mixes the epoch's noise into all six, so the noise enters as states
+// (their truth covariance, R_true = 0). Fewer than 4 satellites or no solution: no update, as
+// in the run.
+void Pass::loose_update(const NominalEpoch& ep) {
+  if (static_cast<int>(ep.sats.size()) < filter::kMinSatellitesLc) return;
+  std::vector<SatelliteObservation> obs;
+  for (const NominalSatellite& sat : ep.sats) obs.push_back(sat.obs);
+  Eigen::Matrix<double, 4, Eigen::Dynamic> Ap, Av;
+  if (!lsq_gain(obs, ep.truth.r_eb_e, false, Ap) || !lsq_gain(obs, ep.truth.r_eb_e, true, Av)) return;
+  // The fix covariance the run hands the filter: (G^T W G)^-1 = A W^-1 A^T (reported sigmas).
+  const int m = static_cast<int>(obs.size());
+  Eigen::VectorXd var_rho(m), var_rate(m);
+  for (int j = 0; j < m; ++j) {
+    var_rho(j) = obs[static_cast<std::size_t>(j)].sigma_pseudorange * obs[static_cast<std::size_t>(j)].sigma_pseudorange;
+    var_rate(j) = obs[static_cast<std::size_t>(j)].sigma_pseudorange_rate * obs[static_cast<std::size_t>(j)].sigma_pseudorange_rate;
+  }
+  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Zero();
+  R.topLeftCorner<3, 3>() = Ap.topRows<3>() * var_rho.asDiagonal() * Ap.topRows<3>().transpose();
+  R.bottomRightCorner<3, 3>() = Av.topRows<3>() * var_rate.asDiagonal() * Av.topRows<3>().transpose();
+  Eigen::Matrix<double, 6, 6> L;
+  Eigen::Matrix<double, 6, state::kNxInertial> Hw;
+  if (!filter::whitened_fix_rows(R, L, Hw)) return;
+  add_range_states(ep);
+  if (n_noise_ == 0) add_noise_states(ep);  // lsq init at t = 0: the fix's own noise states
+  const int noise = n() - n_noise_;
+  // Truth side of z before whitening: -(fix error) over the range and noise states.
+  MatrixXd M = MatrixXd::Zero(6, n());
+  for (int j = 0; j < m; ++j) {
+    const NominalSatellite& sat = ep.sats[static_cast<std::size_t>(j)];
+    for (std::size_t k = 0; k < r_.size(); ++k)
+      if (r_[k].prn == sat.obs.prn)
+        M.block<3, 1>(0, nf_ + nu_ + static_cast<int>(k)) -= sat.slant[static_cast<std::size_t>(r_[k].source)] * Ap.col(j).head<3>();
+    M.block<3, 1>(0, noise + 2 * j) = -Ap.col(j).head<3>();
+    M.block<3, 1>(3, noise + 2 * j + 1) = -Av.col(j).head<3>();
+  }
+  const MatrixXd Mw = L.triangularView<Eigen::Lower>().solve(M);
+  VectorXd h(n());
+  for (int i = 0; i < 6; ++i) {
+    h = Mw.row(i).transpose();
+    h.head(nf_) = Hw.row(i).transpose();
+    scalar_update(h, 1.0, 0.0);
+  }
+  C_ = 0.5 * (C_ + C_.transpose()).eval();
+  max_aug_ = std::max(max_aug_, n() - nf_);
+  drop_noise_states();
+  drop_range_states(ep.index);
+}
+
+// The tightly coupled filter's update: per satellite the pseudorange, then the rate.
+void Pass::tight_update(const NominalEpoch& ep) {
   add_range_states(ep);
   const bool rate = s_.filter.use_pseudorange_rate;
   const bool track = on(SourceGroup::kTracking);
   const filter::ClockState no_clock{};
   VectorXd h = VectorXd::Zero(n());
-  for (const NominalSatellite& sat : ep.sats) {
+  // With the t = 0 tracking noise as states (lsq init) it enters through h, not R.
+  const int noise = n_noise_ > 0 ? n() - n_noise_ : -1;
+  for (std::size_t j = 0; j < ep.sats.size(); ++j) {
+    const NominalSatellite& sat = ep.sats[j];
+    const int nj = noise + 2 * static_cast<int>(j);
     const filter::SatellitePrediction p = filter::predict_satellite(sat.obs, ep.truth, no_clock);
     h.setZero();
     h.head(nf_) = p.H_pseudorange.transpose();
@@ -319,16 +472,19 @@ void Pass::update(const NominalEpoch& ep) {
         h(nf_ + nu_ + static_cast<int>(k)) = -sat.slant[static_cast<std::size_t>(r_[k].source)];
     const filter::MeasurementSigmas sf = filter::measurement_sigmas(s_.filter, sat.obs);
     const double Rf = sf.pseudorange * sf.pseudorange * s_.filter.pseudorange_variance_scale;
-    scalar_update(h, Rf, track ? sat.tracking_var_rho : 0.0);
+    if (noise >= 0) h(nj) = -1.0;
+    scalar_update(h, Rf, noise < 0 && track ? sat.tracking_var_rho : 0.0);
     if (rate) {
       h.setZero();
       h.head(nf_) = p.H_pseudorange_rate.transpose();
       const double Rr = sf.pseudorange_rate * sf.pseudorange_rate * s_.filter.pseudorange_rate_variance_scale;
-      scalar_update(h, Rr, track ? sat.tracking_var_rate : 0.0);
+      if (noise >= 0) h(nj + 1) = -1.0;
+      scalar_update(h, Rr, noise < 0 && track ? sat.tracking_var_rate : 0.0);
     }
   }
   C_ = 0.5 * (C_ + C_.transpose()).eval();
   max_aug_ = std::max(max_aug_, n() - nf_);
+  drop_noise_states();
   drop_range_states(ep.index);
 }
 
@@ -339,11 +495,13 @@ LinCovResult Pass::run() {
     const NominalEpoch& ep = nom_.epochs[i];
     propagate(ep.interval);
     update(ep);
+    drop_noise_states();  // INS-only: the t = 0 noise is in the fix only
     if (ep.record) {
       LinCovRecord r;
       r.t = ep.t;
       r.epoch = i;
       r.error_moment = C_.topLeftCorner(nf_, nf_);
+      r.error_mean = m_.head(nf_);
       r.filter_covariance = Pf_;
       res.records.push_back(std::move(r));
     }

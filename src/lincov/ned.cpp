@@ -29,6 +29,8 @@ NedMoments ned_moments(const LinCovRecord& r, const NavState& truth, const Earth
   NedMoments out;
   out.error = M * r.error_moment * M.transpose();
   out.filter = M * r.filter_covariance * M.transpose();
+  out.mean = r.error_mean.size() == M.cols() ? Eigen::Matrix<double, 9, 1>(M * r.error_mean)
+                                             : Eigen::Matrix<double, 9, 1>::Zero();
   return out;
 }
 

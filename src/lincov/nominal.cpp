@@ -103,7 +103,8 @@ NominalPass build_nominal(const PreparedScenario& prep, const EarthModel& earth)
       ne.record = ne.index % sc.record.every_n_gps_epochs == 0 || k == n_imu;
       ne.truth = x;
       ne.interval = acc.finish(x, earth, gamma);
-      if (aided) {
+      // An INS-only run with init = "lsq" uses the receiver at t = 0 for its initial fix.
+      if (aided || (sc.init == InitMode::kLeastSquares && ne.index == 0)) {
         ne.sats.reserve(epoch.sats.size());
         for (const SatelliteObservation& o : epoch.sats) ne.sats.push_back(nominal_satellite(o, sc.gnss, maps));
       }

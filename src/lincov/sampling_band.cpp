@@ -1,6 +1,7 @@
 #include "navmc/lincov/sampling_band.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>
+#include <boost/math/distributions/non_central_chi_squared.hpp>
 
 #include <cmath>
 #include <stdexcept>
@@ -20,6 +21,19 @@ RmsBand rms_band(double sigma, long long runs, double alpha) {
   if (!(sigma >= 0.0) || !std::isfinite(sigma)) throw std::invalid_argument("rms_band: sigma must be finite and >= 0");
   const RmsBand r = rms_ratio_band(runs, alpha);
   return {sigma * r.lo, sigma * r.hi};
+}
+
+RmsBand rms_band(double mean, double sd, long long runs, double alpha) {
+  if (!std::isfinite(mean)) throw std::invalid_argument("rms_band: mean must be finite");
+  if (!(sd >= 0.0) || !std::isfinite(sd)) throw std::invalid_argument("rms_band: sd must be finite and >= 0");
+  if (mean == 0.0) return rms_band(sd, runs, alpha);
+  const RmsBand r = rms_ratio_band(runs, alpha);  // checks runs and alpha
+  (void)r;
+  if (sd == 0.0) return {std::abs(mean), std::abs(mean)};
+  const double n = static_cast<double>(runs);
+  const boost::math::non_central_chi_squared nc(n, n * mean * mean / (sd * sd));
+  return {sd * std::sqrt(boost::math::quantile(nc, alpha / 2.0) / n),
+          sd * std::sqrt(boost::math::quantile(boost::math::complement(nc, alpha / 2.0)) / n)};
 }
 
 }  // namespace navmc::lincov

@@ -1,8 +1,9 @@
 // `[output] lincov = true` (ctest label `consistency`): the campaign driver stores each cell's
 // LinCov prediction, and the analysis compares the ensemble with it. ci-consistency's two cells
 // with 40 runs each: the matched cell's ensemble agrees with LinCov and with the filter; the
-// r_scale = 0.5 cell's ensemble agrees with LinCov and rejects the filter's own sigma. A loosely
-// coupled cell gets the `unsupported` reason instead.
+// r_scale = 0.5 cell's ensemble agrees with LinCov and rejects the filter's own sigma; the
+// loosely coupled cell has its LinCov prediction too and agrees with it. A cell whose LinCov
+// group has only the `unsupported` reason is "no verdict".
 #include <gtest/gtest.h>
 
 #include "navmc/analysis/campaign_file.hpp"
@@ -57,12 +58,17 @@ TEST(CampaignLinCov, CellsCarryLinCovAndTheAnalysisComparesWithIt) {
   EXPECT_EQ(m.filter_outside, 0);
   EXPECT_EQ(r.outside, 0);
   EXPECT_GT(r.filter_outside, 0);
-  EXPECT_FALSE(l.present);
-  EXPECT_NE(l.unsupported.find("loose"), std::string::npos) << l.unsupported;
-  // summary.json's "lincov" outcome: an unsupported cell is no verdict, never agreement.
+  ASSERT_TRUE(l.present) << l.unsupported;
+  std::printf("loose: %d / %d outside vs LinCov\n", l.outside, l.tests);
+  EXPECT_EQ(l.outside, 0);
   EXPECT_TRUE(m.group && r.group && l.group);
   EXPECT_STREQ(analysis::lincov_outcome(m), "agrees");
-  EXPECT_STREQ(analysis::lincov_outcome(l), "no verdict");
+  EXPECT_STREQ(analysis::lincov_outcome(l), "agrees");
+  // summary.json's "lincov" outcome: an unsupported cell is no verdict, never agreement.
+  analysis::LinCovComparison u;
+  u.group = true;
+  u.unsupported = "a reason";
+  EXPECT_STREQ(analysis::lincov_outcome(u), "no verdict");
   EXPECT_NE(analysis::lincov_markdown(r).find("Ensemble against LinCov"), std::string::npos);
   fs::remove_all(dir);
 }

@@ -102,6 +102,15 @@ TEST(SamplingBand, MatchesChiSquareQuantiles) {
   const RmsBand b = rms_ratio_band(100, 0.05);
   EXPECT_NEAR(b.lo, std::sqrt(74.2219 / 100.0), 1e-5);
   EXPECT_NEAR(b.hi, std::sqrt(129.5612 / 100.0), 1e-5);
+  // With a mean: the non-central band; the central one for mean 0, a point for sd 0, and it
+  // contains sqrt(mean^2 + sd^2).
+  EXPECT_DOUBLE_EQ(rms_band(0.0, 2.0, 50, 0.05).lo, rms_band(2.0, 50, 0.05).lo);
+  EXPECT_DOUBLE_EQ(rms_band(-3.0, 0.0, 50, 0.05).hi, 3.0);
+  const RmsBand nc = rms_band(3.0, 1.0, 50, 0.05);
+  EXPECT_LT(nc.lo, std::sqrt(10.0));
+  EXPECT_GT(nc.hi, std::sqrt(10.0));
+  EXPECT_LT(nc.hi - nc.lo, rms_band(std::sqrt(10.0), 50, 0.05).hi - rms_band(std::sqrt(10.0), 50, 0.05).lo);
+  EXPECT_THROW(rms_band(1.0, -1.0, 50, 0.05), std::invalid_argument);
   EXPECT_THROW(rms_band(1.0, 0, 0.05), std::invalid_argument);
 }
 

@@ -5,6 +5,10 @@
 /// filter's own P_f, which does not depend on the truth, so every pass uses the same linear maps
 /// and the groups' second moments add up exactly (to rounding) to the all-sources pass: the
 /// budget is exact in the linear model. A pass carries only eps and its own group's states.
+/// The two deterministic groups (fixed IMU errors, fixed initial errors: source_groups.hpp) add
+/// mean vectors, m = m_imu + m_init, whose square has a cross term; each gets the share
+/// m_g^T m of the mean square (its mean^2 when the other is absent; a share can be negative
+/// when the two offsets cancel), so the contributions still sum to the total.
 
 #include "navmc/lincov/lincov.hpp"
 

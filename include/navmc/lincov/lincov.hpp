@@ -36,9 +36,16 @@
 /// (P_f by the rank-one form P - P h^T h P / S, equal to the filter's Joseph form for its own gain). No
 /// innovation gating (LinCov has no innovations).
 ///
-/// Scope: tightly coupled and INS-only filters with init = "truth" and no fixed initial errors
-/// (filter.init = "lsq", the loosely coupled filter's least-squares fixes and
-/// `[filter.initial_error]` are not modelled: run_lincov() throws).
+/// Loosely coupled filter: the fix error is A e, A = (G^T W G)^-1 G^T W of the epoch at the truth
+/// (lsq_gain()), e the slant GPS error states and the epoch's tracking noise, which enters as
+/// temporary states because the fix mixes it into all six whitened scalars (whitened_fix_rows(),
+/// R_f = A W^-1 A^T as the run's fix covariance); < 4 satellites or no solution: no update.
+/// filter.init = "lsq": position, velocity (and clock) errors at t = 0 are the t = 0 fix's A e,
+/// correlated with the GPS error states and with the t = 0 update's noise (kept as states until
+/// that update). `[filter.initial_error]`: the fixed components are a deterministic mean m(0)
+/// (replacing the P0 draw; a fixed bias error is b_hat - b_true, independent of the truth bias),
+/// propagated as m' = Phi m, m+ = A m; LinCovRecord keeps the mean beside the second moment.
+/// The fix and the NED attitude view are linearised at the truth (second-order differences).
 /// Plugging in other filter layouts (augmented scale-factor or range-error states): the eps part
 /// is addressed only through state::kStateBlocks offsets, F_f/H/P_f come from the filter's
 /// builders; an augmented layout needs (1) its F_f and its propagate/update of P_f, (2) the
@@ -61,12 +68,17 @@ namespace navmc::lincov {
 struct LinCovRecord {
   double t = 0.0;                       ///< (s since run start)
   std::size_t epoch = 0;                ///< index into NominalPass::epochs
-  Eigen::MatrixXd error_moment;         ///< E[eps eps^T] (n_f x n_f), state_layout units
+  /// E[eps eps^T] (n_f x n_f), state_layout units: variance + mean mean^T, what an ensemble
+  /// mean square shows
+  Eigen::MatrixXd error_moment;
+  /// E[eps] (n_f): the deterministic part (fixed initial errors, fixed IMU errors) propagated by
+  /// the same linear maps without noise; error_moment - mean mean^T is the covariance
+  Eigen::VectorXd error_mean;
   Eigen::MatrixXd filter_covariance;    ///< P_f (n_f x n_f)
 };
 
 struct LinCovResult {
-  int n_states = 17;                    ///< n_f: 17 (tight) or 15 (INS-only)
+  int n_states = 17;                    ///< n_f: 17 (tight) or 15 (loose, INS-only)
   std::vector<LinCovRecord> records;    ///< record epochs of the Monte Carlo runs (same times)
   int max_augmented_states = 0;         ///< largest dim(u) + dim(r) seen (for reports, bench)
 };
@@ -88,6 +100,7 @@ LinCovResult run_lincov(const Scenario& s, const NominalPass& nominal,
 struct NedMoments {
   Eigen::Matrix<double, 9, 9> error;   ///< E[e e^T] of (pos NED, vel NED, roll/pitch/yaw)
   Eigen::Matrix<double, 9, 9> filter;  ///< the same map applied to P_f
+  Eigen::Matrix<double, 9, 1> mean;    ///< E[e] (the map applied to error_mean)
 };
 
 /// The 9 x n_f map from the filter error to (pos NED, vel NED, rpy in deg) at `truth`.

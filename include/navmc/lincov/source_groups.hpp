@@ -7,6 +7,8 @@
 /// The deterministic IMU errors (fixed bias, fixed scale factor, fixed misalignment and
 /// g-sensitivity) are one group because their second moment m m^T has cross terms between them;
 /// the per-run random parts of the same terms are separate groups (zero-mean, independent).
+/// The fixed initial errors (`[filter.initial_error]`) are the other deterministic group; the
+/// budget splits the mean square m^T m of the two as m_g^T m (budget.hpp), which sums exactly.
 /// IMU quantization is not a group: with residual carry-over its velocity and angle errors stay
 /// below one LSB and do not grow (imu_simulator.hpp), so LinCov leaves it out.
 
@@ -21,6 +23,7 @@ enum class SourceGroup : int {
   kInitialVelocity,      ///< P0 velocity block
   kInitialAttitude,      ///< P0 attitude block
   kInitialClock,         ///< P0 receiver clock bias/drift block (tightly coupled only)
+  kInitialFixed,         ///< `[filter.initial_error]`: the fixed initial errors (deterministic)
   kAccelWhite,           ///< accelerometer velocity random walk (truth white noise)
   kGyroWhite,            ///< gyro angle random walk
   kAccelTurnOn,          ///< accelerometer run-to-run (turn-on) bias
@@ -64,6 +67,7 @@ inline constexpr std::array<SourceGroupInfo, kSourceGroupCount> kSourceGroups = 
     {SourceGroup::kInitialVelocity, "initial_velocity", "initial velocity error"},
     {SourceGroup::kInitialAttitude, "initial_attitude", "initial attitude error"},
     {SourceGroup::kInitialClock, "initial_clock", "initial receiver clock error"},
+    {SourceGroup::kInitialFixed, "initial_error_fixed", "initial error (fixed)"},
     {SourceGroup::kAccelWhite, "accel_vrw", "accelerometer white noise (VRW)"},
     {SourceGroup::kGyroWhite, "gyro_arw", "gyro white noise (ARW)"},
     {SourceGroup::kAccelTurnOn, "accel_bias_turn_on", "accelerometer turn-on bias"},

@@ -28,6 +28,7 @@ void write_lincov_group(const h5::Id& parent, const std::string& name, const Sce
 struct LinCovNed {
   std::vector<double> t;                                    ///< (s)
   std::vector<std::array<double, 9>> rms, sigma;            ///< true-error RMS, filter sigma
+  std::vector<std::array<double, 9>> mean;                  ///< true-error mean (deterministic part)
 };
 LinCovNed lincov_ned(const lincov::NominalPass& nominal, const lincov::LinCovResult& result);
 
