@@ -30,15 +30,19 @@ ensemble of the scenario would show, and what the filter believes.
 
 Satellite set, geometry and reported sigmas are those of run 0's receiver (random outage
 selections and dropouts: run 0's realisation). Outages, jamming and loss of lock apply as in a
-Monte Carlo run. Supported: filter.coupling = "tight" or "ins-only", filter.init = "truth", no
-[filter.initial_error] (fixed initial errors).
+Monte Carlo run. Fixed initial errors ([filter.initial_error]) are deterministic: LinCov
+propagates their mean through the same maps, so rms = sqrt(variance + mean^2). Supported:
+filter.coupling = "tight", "loose" (the fix error is the epoch's least-squares gain applied to the
+GPS error states and tracking noise; < 4 satellites: no update) or "ins-only"; filter.init =
+"truth" or "lsq" (the t = 0 fix's error, correlated with the GPS errors).
 
 Output (HDF5, montecarlo/SCHEMA.md "LinCov group"), group /lincov, per record epoch of the
 scenario (record.every_n_gps_epochs):
-  time (s); error_moment, filter_covariance (n x n, state_layout units: m, m/s, rad, m/s^2,
-  rad/s, m, m/s; ECEF); rms, sigma (n); ned_rms, ned_sigma (9: pos north/east/down m,
-  vel north/east/down m/s, roll/pitch/yaw deg); with --runs-equivalent N also
-  ned_rms_band_lo/hi, the band an N-run ensemble RMS would lie in (two-sided 1 - band_alpha).
+  time (s); error_moment, filter_covariance (n x n, n = 17 tight, 15 loose / INS-only; units: m, m/s, rad, m/s^2,
+  rad/s, m, m/s; ECEF; error_moment = E[e e^T], the second moment); rms, sigma, mean, variance
+  (n); ned_rms, ned_sigma, ned_mean, ned_variance (9: pos north/east/down m, vel north/east/down
+  m/s, roll/pitch/yaw deg); with --runs-equivalent N also ned_rms_band_lo/hi, the band an N-run
+  ensemble RMS would lie in (two-sided 1 - band_alpha; non-central chi-square with a mean).
 
 Exit codes: 0 written; 2 bad scenario, unsupported filter or command line; 1 runtime error.)";
 
