@@ -27,12 +27,17 @@ namespace {
 
 constexpr const char* kBudgetHelp = R"(Error budget by linear covariance analysis (see `navmc lincov --help`): one LinCov pass per
 error-source group with only that group on (initial position/velocity/attitude/clock errors,
-accelerometer VRW, gyro ARW, turn-on / Gauss-Markov / random-walk biases, scale factors,
+initial error (fixed) ([filter.initial_error]), accelerometer VRW, gyro ARW, turn-on / Gauss-Markov / random-walk biases, scale factors,
 misalignments, g-sensitivity, fixed IMU errors, receiver clock, iono, tropo, satellite clock,
 multipath, tracking noise). The filter's gains do not depend on the truth, so the groups'
 variances add up to the total (checked; summary.json `max_sum_error`). IMU quantization is not
 a group: with residual carry-over its error stays below one LSB. --split-axes splits the IMU
 groups per body axis (x, y, z; misalignment and g-sensitivity by the axis they corrupt).
+The two deterministic groups (fixed IMU errors, fixed initial errors) add mean errors m_imu +
+m_init = m; each gets the share m_g . m of the mean square m . m (its mean^2 when alone), so the
+sum stays exact; a share is negative when the two offsets cancel (listed in the all-quantities
+table, left out of the ranking). Loose coupling and filter.init = "lsq": the fix errors belong to
+the GPS error groups and tracking noise.
 
 Evaluated at the last GPS epoch of every scheduled outage, at the end of the run and at each
 --at-s time (nearest GPS epoch). Quantities: horizontal (north^2 + east^2) and vertical position
@@ -70,7 +75,7 @@ std::string report_markdown(const Scenario& sc, const lincov::Budget& b, double 
     int rank = 0;
     for (std::size_t g : ranked(b, k, lincov::kHorizontalPosition)) {
       const double v = b.contribution[g][k][lincov::kHorizontalPosition];
-      if (!(v > 0.0)) continue;
+      if (!(v > 0.0)) continue;  // a negative deterministic share: in the table below
       md += fmt::format("| {} | {} | {:.4g} | {:.1f} % |\n", ++rank, b.labels[g],
                         std::sqrt(v), 100.0 * v / b.total[k][lincov::kHorizontalPosition]);
     }

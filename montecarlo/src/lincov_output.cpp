@@ -1,5 +1,6 @@
 #include "navmc/montecarlo/lincov_output.hpp"
 
+#include "navmc/config/toml_table.hpp"
 #include "navmc/lincov/sampling_band.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
 #include "navmc/run/run_record.hpp"
@@ -129,7 +130,17 @@ void write_cell_lincov(const h5::Id& cell_group, const Scenario& cell_scenario) 
   }
   const PreparedScenario prep = prepare_scenario(cell_scenario);
   const lincov::NominalPass nom = lincov::build_nominal(prep);
-  write_lincov_group(cell_group, "lincov", prep.scenario, nom, lincov::run_lincov(prep.scenario, nom), {});
+  lincov::LinCovResult res;
+  try {
+    res = lincov::run_lincov(prep.scenario, nom);
+  } catch (const ConfigError& e) {
+    // A cell whose runs cannot start either (no t = 0 fix for init = "lsq"): its reason, and the
+    // campaign goes on (its runs fail and are counted as such).
+    const h5::Id g = h5::create_group(cell_group, "lincov");
+    h5::write_attr(g, "unsupported", std::string(e.what()));
+    return;
+  }
+  write_lincov_group(cell_group, "lincov", prep.scenario, nom, res, {});
 }
 
 void write_lincov_file(const std::string& path, const Scenario& scenario, const lincov::NominalPass& nominal,

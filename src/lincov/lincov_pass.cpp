@@ -4,6 +4,7 @@
 #include "augmented_state.hpp"
 #include "initial_condition.hpp"
 
+#include "navmc/config/toml_table.hpp"
 #include "navmc/filter/loosely_coupled_ekf.hpp"
 #include "navmc/filter/process_model.hpp"
 #include "navmc/filter/state_layout.hpp"
@@ -161,9 +162,8 @@ void Pass::lsq_initialise() {
   for (const NominalSatellite& sat : ep0.sats) obs.push_back(sat.obs);
   Eigen::Matrix<double, 4, Eigen::Dynamic> Ap, Av;
   if (!lsq_gain(obs, ep0.truth.r_eb_e, false, Ap))
-    throw std::invalid_argument("filter.init = \"lsq\": no least-squares fix at t = 0 (" +
-                                std::to_string(obs.size()) +
-                                " satellites or singular geometry; the Monte Carlo runs fail too)");
+    throw ConfigError("scenario '" + s_.name + "': filter.init = \"lsq\": no least-squares fix at t = 0 (" +
+                      std::to_string(obs.size()) + " satellites or singular geometry; the Monte Carlo runs fail too)");
   // The run keeps the drawn velocity and drift when the velocity solution fails.
   const bool vel_ok = lsq_gain(obs, ep0.truth.r_eb_e, true, Av);
   add_range_states(ep0);

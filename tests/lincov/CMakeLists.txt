@@ -29,3 +29,7 @@ add_navmc_test(NAME lincov_lsq_init_test SOURCES lsq_init_test.cpp LABELS consis
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
 add_navmc_test(NAME lincov_loose_test SOURCES loose_test.cpp LABELS consistency
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
+add_test(NAME lincov_cli_lsq_no_fix COMMAND $<TARGET_FILE:navmc> lincov
+         "${PROJECT_SOURCE_DIR}/tests/data/lincov-lsq-no-fix.toml" -o "${CMAKE_CURRENT_BINARY_DIR}/no-fix.h5" --force)
+set_tests_properties(lincov_cli_lsq_no_fix PROPERTIES LABELS cli TIMEOUT 60
+                     PASS_REGULAR_EXPRESSION "configuration error: scenario 'lincov-lsq-no-fix': filter.init = .lsq.: no least-squares fix at t = 0")

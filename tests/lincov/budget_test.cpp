@@ -8,6 +8,7 @@
 #include "navmc/lincov/budget.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace navmc::lincov {
 namespace {
@@ -43,6 +44,36 @@ TEST(LinCovBudget, ContributionsSumToTheTotal) {
     }
     EXPECT_NEAR(sum, b.total[k][static_cast<std::size_t>(q)], 1e-9 * b.total[k][static_cast<std::size_t>(q)]);
   }
+}
+
+// The loosely coupled filter with init = "lsq" and a fixed attitude error: the fix errors and
+// the initial position/velocity error come from the GPS error states and tracking noise (their
+// groups), the fixed error is its own deterministic group; still exact.
+TEST(LinCovBudget, LooseLsqInitWithFixedErrorSumsToTheTotal) {
+  Scenario s = default_scenario();
+  s.coupling = Coupling::kLoose;
+  s.init = InitMode::kLeastSquares;
+  s.initial_error.attitude_rpy = Eigen::Vector3d(0.1, -0.1, 0.5) * (std::acos(-1.0) / 180.0);
+  s.imu.accel.fixed_bias = Eigen::Vector3d(1e-3, -5e-4, 2e-4);  // m/s^2: a second deterministic group
+  s.gnss.rate_hz = 2.0;
+  s.record.every_n_gps_epochs = 4;
+  const PreparedScenario prep = prepare_scenario(s);
+  NominalPass nom = build_nominal(prep);
+  const std::vector<BudgetTime> times = budget_times(prep.scenario, nom, {1.0});
+  add_record_epochs(nom, times);
+  const Budget b = compute_budget(prep.scenario, nom, times);
+  std::printf("loose + lsq + fixed: %zu groups, max |sum - total| / total = %.3e\n", b.groups.size(), b.max_sum_error);
+  EXPECT_LT(b.max_sum_error, 1e-9);
+  const auto has = [&](SourceGroup g) { return std::find(b.groups.begin(), b.groups.end(), g) != b.groups.end(); };
+  for (SourceGroup g : {SourceGroup::kInitialFixed, SourceGroup::kDeterministicImu, SourceGroup::kTracking,
+                        SourceGroup::kIono, SourceGroup::kMultipath})
+    EXPECT_TRUE(has(g)) << source_info(g).key;
+  // The fix replaces the drawn position, velocity and clock, the fixed roll/pitch/yaw the drawn
+  // attitude: those P0 groups contribute nothing.
+  EXPECT_FALSE(has(SourceGroup::kInitialAttitude));
+  EXPECT_FALSE(has(SourceGroup::kInitialPosition));
+  EXPECT_FALSE(has(SourceGroup::kInitialVelocity));
+  EXPECT_FALSE(has(SourceGroup::kInitialClock));
 }
 
 TEST(LinCovBudget, SplitAxesAddUpToTheirGroups) {

@@ -1,5 +1,6 @@
 // LinCov of the loosely coupled filter (tests/data/lincov-loose.toml: the built-in flight with
-// its correlated GPS errors, 15-state filter fed by least-squares position/velocity fixes)
+// its correlated GPS errors and a 3-satellite partial outage in which the filter gets no fix,
+// 15-state filter fed by least-squares position/velocity fixes)
 // against a seeded ensemble of N = 40 runs (ctest label `consistency`): the fix error is the
 // epoch's LSQ gain applied to the slant GPS error states and the tracking noise, so the
 // time-correlated range errors correlate the fix errors across epochs as in the runs. Every NED
@@ -11,6 +12,7 @@
 #include "lincov_test_util.hpp"
 #include "navmc/units.hpp"
 
+#include <cmath>
 #include <string>
 
 namespace navmc::lincov {
@@ -29,6 +31,18 @@ TEST(LinCovLoose, EnsembleFollowsLinCovNotTheFilter) {
   const NominalPass nom = build_nominal(prep);
   const LinCovResult lc = run_lincov(prep.scenario, nom);
   EXPECT_EQ(lc.n_states, 15);
+  // The partial outage keeps 3 satellites: no fix, so the filter's sigma grows as in free inertial.
+  const auto rms_h = [&](double t) {
+    for (const LinCovRecord& r : lc.records)
+      if (std::abs(r.t - t) < 1e-6) {
+        const NedMoments m = ned_moments(r, nom.epochs[r.epoch].truth);
+        return std::sqrt(m.filter(0, 0) + m.filter(1, 1));
+      }
+    return -1.0;
+  };
+  std::printf("loose: filter horizontal sigma %.3f m at 200 s, %.3f m at 230 s (3-satellite outage)\n",
+              rms_h(200.0), rms_h(230.0));
+  EXPECT_GT(rms_h(230.0), 3.0 * rms_h(200.0));
   const testing::EnsembleRms mc = testing::ensemble_rms(prep, kRuns);
   ASSERT_EQ(mc.t.size(), lc.records.size()) << "no verdict: a run failed or records differ";
   const testing::BandCheck b = testing::band_check(mc, testing::predicted_rms(lc, nom, false), kAlpha);
