@@ -2,7 +2,8 @@
 // least-squares fix's errors, A e with A = (G^T W G)^-1 G^T W (lsq_gain()) and e the t = 0
 // pseudorange errors (slant GPS error states, tracking noise) and rate errors, so they are
 // correlated with the truth GPS error states and with the noise of the t = 0 update.
-//  1. lsq_gain() is the linearisation of solve_position / solve_velocity (small perturbations).
+//  1. lsq_gain() is the linearisation of solve_position / solve_velocity (small perturbations);
+//     INS-only: the t = 0 moment is the fix covariance (G^T W G)^-1.
 //  2. Built-in scenario (correlated iono, tropo, satellite clock, multipath; 17-state filter)
 //     with init = "lsq": N = 40 runs, every NED component's ensemble RMS within its chi-square
 //     band around LinCov (alpha 1 %, Bonferroni over epochs x 9), record every 10 s.
@@ -14,8 +15,11 @@
 
 #include "lincov_test_util.hpp"
 #include "navmc/gnss/geometry.hpp"
+#include "navmc/filter/state_layout.hpp"
 #include "navmc/gnss/lsq_solution.hpp"
 #include "navmc/montecarlo/campaign.hpp"
+
+#include <Eigen/LU>
 
 #include <string>
 
@@ -66,6 +70,31 @@ TEST(LinCovLsqInit, GainIsTheLinearisedSolution) {
   EXPECT_NEAR(v.clock_drift - 0.5, dv(3), 1e-6);
   obs.resize(3);
   EXPECT_FALSE(lsq_gain(obs, x.r_eb_e, false, Ap));
+}
+
+// INS-only with init = "lsq" and white tracking noise reported as the sigma: the t = 0 error
+// moment of position/velocity is the least-squares solutions' own covariance (G^T W G)^-1.
+TEST(LinCovLsqInit, InsOnlyInitialMomentIsTheFixCovariance) {
+  Scenario s = ci_cell();
+  s.coupling = Coupling::kInsOnly;
+  s.init = InitMode::kLeastSquares;
+  const PreparedScenario prep = prepare_scenario(s);
+  const NominalPass nom = build_nominal(prep);
+  const LinCovResult lc = run_lincov(prep.scenario, nom);
+  ASSERT_EQ(lc.n_states, 15);
+  ASSERT_DOUBLE_EQ(lc.records.front().t, 0.0);
+  std::vector<SatelliteObservation> obs;
+  for (const NominalSatellite& sat : nom.epochs.front().sats) obs.push_back(sat.obs);
+  const Eigen::Vector3d r = nom.epochs.front().truth.r_eb_e;
+  const Eigen::Matrix3d Pp = normal_matrix(obs, r, true).inverse().topLeftCorner<3, 3>();
+  const Eigen::Matrix3d Pv = solve_velocity(obs, r).covariance.topLeftCorner<3, 3>();
+  const Eigen::MatrixXd& C = lc.records.front().error_moment;
+  const Eigen::Matrix3d Cp = C.block<3, 3>(state::kPos, state::kPos);
+  const Eigen::Matrix3d Cv = C.block<3, 3>(state::kVel, state::kVel);
+  const Eigen::Matrix3d Cpv = C.block<3, 3>(state::kPos, state::kVel);
+  EXPECT_LT((Cp - Pp).norm(), 1e-9 * Pp.norm());
+  EXPECT_LT((Cv - Pv).norm(), 1e-9 * Pv.norm());
+  EXPECT_LT(Cpv.norm(), 1e-12 * Pp.norm());  // independent noises
 }
 
 TEST(LinCovLsqInit, BuiltInScenarioEnsembleRmsWithinItsBand) {
