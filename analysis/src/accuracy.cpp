@@ -9,7 +9,7 @@
 namespace navmc::analysis::detail {
 namespace {
 
-enum class Source { kPosNed, kVelNed, kAttRpy, kErrorState, kHorizontal };
+enum class Source { kPosNed, kVelNed, kAttRpy, kAttNed, kErrorState, kHorizontal };
 
 struct Quantity {
   const char* group;
@@ -32,6 +32,9 @@ const std::vector<Quantity>& quantities() {
       {"attitude", "roll", "deg", Source::kAttRpy, 0, 1.0},
       {"attitude", "pitch", "deg", Source::kAttRpy, 1, 1.0},
       {"attitude", "yaw", "deg", Source::kAttRpy, 2, 1.0},
+      {"attitude (NED small angles)", "north", "deg", Source::kAttNed, 0, 1.0},
+      {"attitude (NED small angles)", "east", "deg", Source::kAttNed, 1, 1.0},
+      {"attitude (NED small angles)", "down", "deg", Source::kAttNed, 2, 1.0},
       {"accel bias", "x", "ug", Source::kErrorState, state::kBa, units::kMicroG},
       {"accel bias", "y", "ug", Source::kErrorState, state::kBa + 1, units::kMicroG},
       {"accel bias", "z", "ug", Source::kErrorState, state::kBa + 2, units::kMicroG},
@@ -50,13 +53,17 @@ double value(const RunHistory& h, const Quantity& q, std::size_t k) {
     case Source::kPosNed: return h.pos_ned[k * 3 + i];
     case Source::kVelNed: return h.vel_ned[k * 3 + i];
     case Source::kAttRpy: return h.att_rpy_deg[k * 3 + i];
+    case Source::kAttNed: return h.att_ned_deg[k * 3 + i];
     case Source::kErrorState: return h.error[k * kNx + i];
     case Source::kHorizontal: return std::hypot(h.pos_ned[k * 3], h.pos_ned[k * 3 + 1]);
   }
   return kNaN;
 }
 
-bool applies(const Quantity& q, int n_states) { return q.source != Source::kErrorState || q.index < n_states; }
+bool applies(const Quantity& q, const CellInfo& c) {
+  if (q.source == Source::kAttNed) return c.has_att_error_ned;
+  return q.source != Source::kErrorState || q.index < c.n_states;
+}
 
 }  // namespace
 
@@ -71,7 +78,7 @@ void AccuracyPass::add(const RunHistory& h, int epochs) {
     const std::size_t ph = static_cast<std::size_t>(phase_of(cell_, time_[kk]));
     for (std::size_t q = 0; q < quantities().size(); ++q) {
       const Quantity& Q = quantities()[q];
-      if (applies(Q, cell_.n_states)) hist_[q][ph].add(value(h, Q, kk) / Q.scale);
+      if (applies(Q, cell_)) hist_[q][ph].add(value(h, Q, kk) / Q.scale);
     }
   }
 }
@@ -80,7 +87,7 @@ std::vector<AccuracyRow> AccuracyPass::rows() const {
   std::vector<AccuracyRow> out;
   for (std::size_t q = 0; q < quantities().size(); ++q) {
     const Quantity& Q = quantities()[q];
-    if (!applies(Q, cell_.n_states)) continue;
+    if (!applies(Q, cell_)) continue;
     AccuracyRow row{Q.group, Q.name, Q.unit, {}};
     for (const LogHistogram& h : hist_[q]) row.phases.push_back({h.rms(), h.percentile(0.95), h.count()});
     out.push_back(std::move(row));

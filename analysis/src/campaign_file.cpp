@@ -218,6 +218,7 @@ void check_cell_datasets(const FileContext& fc, const h5::Id& g, const CellExten
   c.has_histories = full;
   c.has_covariance = full && full_covariance;
   c.has_innovations = full && h5::exists(g, ds::kInnovations);
+  c.has_att_error_ned = full && h5::exists(g, ds::kAttErrorNedDeg);
   c.has_gps_whiteness = fc.minor >= schema::dataset(ds::kRunWhitenessLagSum).since_minor;
 }
 
@@ -528,6 +529,7 @@ RunHistory CampaignFile::read_run(const CellInfo& cell, int run, const RunFields
       c.run_row(ds::kPosErrorNed, r, 3, h.pos_ned, kNaN);
       c.run_row(ds::kVelErrorNed, r, 3, h.vel_ned, kNaN);
       c.run_row(ds::kAttErrorRpyDeg, r, 3, h.att_rpy_deg, kNaN);
+      if (cell.has_att_error_ned) c.run_row(ds::kAttErrorNedDeg, r, 3, h.att_ned_deg, kNaN);
     }
     if (fl.innovations && cell.has_innovations) read_innovations(c, r, h);
     return h;

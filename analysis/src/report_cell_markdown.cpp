@@ -55,7 +55,12 @@ std::string accuracy(const CellAnalysis& a) {
     md << "\n";
   }
   md << "\n95th percentiles come from a log-binned histogram (within 0.5 %). Biases are the error of "
-        "the bias estimate (estimate minus truth).\n\n";
+        "the bias estimate (estimate minus truth). Attitude: roll/pitch/yaw are Euler-angle differences "
+        "(estimate minus truth); the NED small angles are Groves' δψ_nb^n, C_hat_b_n = (I − [δψ×]) C_b_n, "
+        "the attitude error state resolved about north/east/down";
+  md << (a.info.has_att_error_ned ? "." : " — not stored in this file (`att_error_ned_deg`, written since format "
+                                          "1.3 with store = \"full\").");
+  md << "\n\n";
   return md.str();
 }
 

@@ -211,6 +211,8 @@ Json cell(const CellAnalysis& a) {
     acc.push_back({{"group", r.group}, {"quantity", r.quantity}, {"unit", r.unit}, {"rms", rms}, {"p95", p95}});
   }
   j["accuracy"] = acc;
+  // The NED small-angle attitude rows of `accuracy` need the att_error_ned_deg histories.
+  j["att_error_ned"] = a.info.has_att_error_ned ? "stored" : "not stored";
   j["anees"] = series(a.anees);
   Json blocks = Json::array();
   for (const EpochSeriesTest& b : a.blocks) blocks.push_back(series(b));

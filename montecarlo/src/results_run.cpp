@@ -86,7 +86,7 @@ void ResultsWriter::Impl::write_run_scalars(std::uint32_t r, const RunResult& ru
 void ResultsWriter::Impl::write_histories(std::uint32_t r, const RunResult& run) {
   const hsize_t n = run.records.size();
   std::vector<double> err(n * kNx), sig(n * kNx), nees(n), blk(n * kBlocks), nis(n);
-  std::vector<double> pos(n * 3), vel(n * 3), att(n * 3);
+  std::vector<double> pos(n * 3), vel(n * 3), att(n * 3), att_ned(n * 3);
   std::vector<std::int16_t> dof(n), nsat(n), nrej(n);
   std::vector<std::uint32_t> ev(n);
   for (hsize_t k = 0; k < n; ++k) {
@@ -106,6 +106,7 @@ void ResultsWriter::Impl::write_histories(std::uint32_t r, const RunResult& run)
       pos[k * 3 + j] = e.pos_error_ned(static_cast<int>(j));
       vel[k * 3 + j] = e.vel_error_ned(static_cast<int>(j));
       att[k * 3 + j] = e.att_error_rpy_deg(static_cast<int>(j));
+      att_ned[k * 3 + j] = e.att_error_ned_deg(static_cast<int>(j));
     }
   }
   h5::write(d(ds::kError), {r, 0, 0}, {1, n, kNx}, err.data());
@@ -120,6 +121,7 @@ void ResultsWriter::Impl::write_histories(std::uint32_t r, const RunResult& run)
   h5::write(d(ds::kPosErrorNed), {r, 0, 0}, {1, n, 3}, pos.data());
   h5::write(d(ds::kVelErrorNed), {r, 0, 0}, {1, n, 3}, vel.data());
   h5::write(d(ds::kAttErrorRpyDeg), {r, 0, 0}, {1, n, 3}, att.data());
+  h5::write(d(ds::kAttErrorNedDeg), {r, 0, 0}, {1, n, 3}, att_ned.data());
 }
 
 void ResultsWriter::Impl::write_covariance(std::uint32_t r, const RunResult& run) {

@@ -126,6 +126,7 @@ const std::vector<DatasetDef>& cell_datasets() {
       {ds::kPosErrorNed, Shape::kRunEpochW, 3, Element::kF64, Fill::kNaN, "m", "position error north, east, down", Presence::kFullStore, 0},
       {ds::kVelErrorNed, Shape::kRunEpochW, 3, Element::kF64, Fill::kNaN, "m/s", "velocity error north, east, down", Presence::kFullStore, 0},
       {ds::kAttErrorRpyDeg, Shape::kRunEpochW, 3, Element::kF64, Fill::kNaN, "deg", "roll, pitch, yaw of estimate minus truth, wrapped to (-180, 180]", Presence::kFullStore, 0},
+      {ds::kAttErrorNedDeg, Shape::kRunEpochW, 3, Element::kF64, Fill::kNaN, "deg", "attitude error as small angles about north, east, down: C_hat_b_n = (I - [dpsi x]) C_b_n, dpsi = C_e_n psi (error_definition)", Presence::kFullStore, 3},
       {ds::kInnovationOffset, Shape::kRunEpoch, 0, Element::kI64, Fill::kMinus1, "", "first row of the epoch in `innovations`", Presence::kInnovations, 0},
       {ds::kInnovationCount, Shape::kRunEpoch, 0, Element::kI16, Fill::kZero, "", "rows of the epoch in `innovations`", Presence::kInnovations, 0},
       {ds::kInnovations, Shape::kInnovations, 0, Element::kInnovation, Fill::kZero, "", "every scalar processed: prn, kind (innovation_kinds), accepted, normalized = nu/sqrt(S)", Presence::kInnovations, 0},

@@ -363,6 +363,7 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
           r.pos_error_ned = C_n_e.transpose() * e.segment<3>(state::kPos);
           r.vel_error_ned = C_n_e.transpose() * e.segment<3>(state::kVel);
           r.att_error_rpy_deg = attitude_error_rpy_deg(C_n_e, nav.nav(), x);
+          r.att_error_ned_deg = C_n_e.transpose() * e.segment<3>(state::kAtt) / units::kDeg;
           r.innovations.reserve(upd.scalars.size());
           for (const auto& s : upd.scalars)
             r.innovations.push_back({s.prn, s.kind, static_cast<float>(s.normalized), s.accepted});

@@ -66,3 +66,6 @@ endif()
 add_navmc_test(NAME analysis_format_1_2_test SOURCES format_1_2_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
 # Issue 18 defect 1: a jamming cell has the loss-of-lock window and is analysed like an outage (~1 s).
 add_navmc_test(NAME analysis_jamming_denial_test SOURCES jamming_denial_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
+# The NED small-angle attitude error in the file and the accuracy table; files without it (~2 s).
+add_navmc_test(NAME analysis_att_error_ned_file_test SOURCES att_error_ned_file_test.cpp
+               LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)

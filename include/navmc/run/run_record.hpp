@@ -93,6 +93,11 @@ struct EpochRecord {
   Eigen::Vector3d vel_error_ned = Eigen::Vector3d::Zero();  ///< velocity error, NED (m/s)
   /// Attitude error as roll/pitch/yaw of the estimate minus truth (deg), wrapped to (-180, 180].
   Eigen::Vector3d att_error_rpy_deg = Eigen::Vector3d::Zero();
+  /// Attitude error as small angles about north, east, down (deg): Groves' delta psi_nb^n with
+  /// C_hat_b_n = (I - [delta psi x]) C_b_n, i.e. the error state psi (state_layout.hpp) resolved in
+  /// the NED frame at the true position, C_e_n psi. Unlike the Euler differences it does not
+  /// depend on the attitude (no gimbal lock, no heading/roll mixing at large pitch).
+  Eigen::Vector3d att_error_ned_deg = Eigen::Vector3d::Zero();
   std::vector<SatelliteInnovation> innovations;  ///< every scalar processed at this epoch
   /// Truth and filter estimate in human units (NavComponent order); NaN when not computed.
   NavComponents truth_states = nan_nav_components();

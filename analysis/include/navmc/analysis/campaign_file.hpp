@@ -91,6 +91,9 @@ struct CellInfo {
   int trajectory_runs = 0;      ///< rows of truth_states / estimate_states (0: none, e.g. 1.0 files)
   bool has_innovations = false;
   bool has_covariance = false;
+  /// `att_error_ned_deg` present (store = "full", written since format 1.3): the attitude error as
+  /// small angles about north/east/down.
+  bool has_att_error_ned = false;
 
   /// Value of varying factor `key` as text ("" if the factor does not vary).
   std::string factor(const std::string& key) const;
@@ -119,6 +122,8 @@ struct RunHistory {
   std::vector<double> nis;     ///< [E]
   std::vector<std::int16_t> nis_dof;  ///< [E]
   std::vector<double> pos_ned, vel_ned, att_rpy_deg;  ///< [E][3] (m, m/s, deg)
+  /// [E][3] attitude error about north/east/down (deg); empty unless CellInfo::has_att_error_ned.
+  std::vector<double> att_ned_deg;
   std::vector<std::int64_t> innovation_offset;  ///< [E] absolute row in `innovations`
   std::vector<std::int16_t> innovation_count;   ///< [E]
   std::vector<StoredInnovation> innovations;    ///< the run's rows; offsets relative to `first`

@@ -268,6 +268,7 @@ inline constexpr const char* kEvents = "events";
 inline constexpr const char* kPosErrorNed = "pos_error_ned";
 inline constexpr const char* kVelErrorNed = "vel_error_ned";
 inline constexpr const char* kAttErrorRpyDeg = "att_error_rpy_deg";
+inline constexpr const char* kAttErrorNedDeg = "att_error_ned_deg";
 inline constexpr const char* kInnovationOffset = "innovation_offset";
 inline constexpr const char* kInnovationCount = "innovation_count";
 inline constexpr const char* kInnovations = "innovations";
