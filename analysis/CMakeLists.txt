@@ -12,6 +12,7 @@ add_library(navmc_analysis STATIC
   src/denial_window.cpp
   src/file_state.cpp
   src/cell_common.cpp
+  src/analysis_window.cpp
   src/cell_stats.cpp
   src/epoch_tests.cpp
   src/accuracy.cpp

@@ -13,6 +13,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -85,6 +86,18 @@ void add_alpha_option(CLI::App* sub, double& alpha) {
       ->capture_default_str();
 }
 
+// One window option for analyze and check, so both state the same verdicts over the same epochs.
+void add_from_option(CLI::App* sub, std::optional<double>& from_s) {
+  sub->add_option("--from-s", from_s,
+                  "Analyse only the record epochs with t >= T0 (s since run start, e.g. after convergence): every "
+                  "statistic, verdict and figure; recorded in report.md and summary.json (from_s). The GPS-epoch "
+                  "whiteness sums cover whole runs, so with a window whiteness is tested on the stored innovations "
+                  "(no verdict without them); outage statistics need T0 <= the outage start. A T0 beyond a cell's "
+                  "last epoch is an input error (exit 2)")
+      ->type_name("T0")
+      ->check(number_in(0.0, 1e12, "s since run start"));
+}
+
 }  // namespace
 
 void add_analyze_command(CLI::App& app, CommandAction& action) {
@@ -112,6 +125,7 @@ void add_analyze_command(CLI::App& app, CommandAction& action) {
   sub->add_option("--python", opt->python, "Python interpreter with matplotlib, h5py, numpy");
   sub->add_flag("--force", opt->force, "Overwrite report.md / summary.json already in the output directory");
   add_alpha_option(sub, opt->analysis.alpha);
+  add_from_option(sub, opt->analysis.from_s);
   sub->add_option("--thresholds-m", opt->thresholds,
                   "Horizontal error thresholds for time-to-exceed during outages (m, comma-separated)")
       ->capture_default_str();
@@ -164,6 +178,7 @@ void add_check_command(CLI::App& app, CommandAction& action) {
       "check", "Run the consistency tests; exit 3 when a matched-model cell is inconsistent (see below)");
   sub->add_option("file", opt->file, "Campaign results file written by `navmc run`")->required();
   add_alpha_option(sub, opt->analysis.alpha);
+  add_from_option(sub, opt->analysis.from_s);
   sub->add_option("--cell", opt->cells, "Check only these cells (repeatable)");
   sub->add_option("--matched", opt->analysis.matched_cells, "Treat these cells as matched-model (repeatable)");
   sub->add_flag("--all", opt->all, "Treat every cell as matched-model");

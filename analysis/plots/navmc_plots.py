@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
 """Figures of a navmc campaign (called by `navmc analyze`; usable on its own).
 
-    navmc_plots.py CAMPAIGN.h5 SUMMARY.json OUT_DIR [--cell NAME] [--run R]
+    navmc_plots.py CAMPAIGN.h5 SUMMARY.json OUT_DIR [--cell NAME] [--run R] [--from-s T0]
 
 --run R also selects the row of truth_states / estimate_states (format 1.1) drawn as "estimated vs
-true" for every cell; if the file holds fewer showcase runs, the first one is drawn.
+true" for every cell; if the file holds fewer showcase runs, the first one is drawn. --from-s T0
+draws only the analysis window t >= T0 (s since run start), the window `navmc analyze --from-s`
+computed summary.json over.
 
 Reads the HDF5 campaign (layout: montecarlo/SCHEMA.md) and the summary.json written by
 `navmc analyze` (for bands and derived statistics). Writes PNGs into OUT_DIR and prints one line
@@ -25,6 +27,7 @@ import h5py  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+FROM_S = None  # --from-s: start of the analysis window (s); None = the whole run
 RAD2DEG = 180.0 / math.pi
 UG = 9.80665e-6  # m/s^2 per micro-g
 DPH = math.pi / 180.0 / 3600.0  # rad/s per deg/h
@@ -76,10 +79,18 @@ def safe(name):
     return re.sub(r"[^A-Za-z0-9.\-]", "_", name)
 
 
+def window(t):
+    """Mask of the epochs of `t` (s) inside the analysis window (all without --from-s)."""
+    t = np.asarray(t, dtype=float)
+    return np.ones(t.shape, dtype=bool) if FROM_S is None else t >= FROM_S
+
+
 def shade_outage(ax, cell):
     o = cell.get("outage_window_s")  # [start, end] (s)
     if o and o[0] is not None and o[1] is not None and o[1] > o[0]:
-        ax.axvspan(o[0], o[1], color="0.85", zorder=0, label="GPS outage")
+        start = o[0] if FROM_S is None else max(o[0], FROM_S)
+        if o[1] > start:
+            ax.axvspan(start, o[1], color="0.85", zorder=0, label="GPS outage")
 
 
 def emit(out_dir, name, fig):
@@ -154,9 +165,10 @@ def read_stats(g):
 def plot_envelopes(out_dir, g, cell, run):
     """Ensemble mean +- 3 std of the error and mean filter +- 3 sigma, with one run."""
     t, mean, std, var = read_stats(g)
+    w = window(t)
+    t, mean, std, var = t[w], mean[w], std[w], var[w]
     n_states = cell["n_states"]
-    err = g["error"][run, :, :] if "error" in g else None
-    sig = g["sigma"][run, :, :] if "sigma" in g else None
+    err = g["error"][run, :, :][w[: g["error"].shape[1]]] if "error" in g else None
     groups = state_groups(g.file, g, n_states)
     # [output] lincov: LinCov's true-error RMS per state (what an infinite ensemble would show).
     lc = g["lincov"] if "lincov" in g and "rms" in g["lincov"] else None
@@ -176,6 +188,7 @@ def plot_envelopes(out_dir, g, cell, run):
             ax.plot(t, -3 * f, "r--", lw=0.8)
             if lc is not None:
                 lt, lr = lc["time"][:], lc["rms"][:, j] / sc
+                lt, lr = lt[window(lt)], lr[window(lt)]
                 ax.plot(lt, 3 * lr, "g:", lw=1.0, label="LinCov ±3 RMS")
                 ax.plot(lt, -3 * lr, "g:", lw=1.0)
             if err is not None:
@@ -196,8 +209,12 @@ def plot_run(out_dir, g, cell, run):
     if "error" not in g:
         return
     t = g["time"][:]
-    err = g["error"][run, :, :]
-    sig = g["sigma"][run, :, :]
+    w = window(t)
+    n = min(t.size, g["error"].shape[1])
+    t, w = t[:n], w[:n]
+    err = g["error"][run, :n, :][w]
+    sig = g["sigma"][run, :n, :][w]
+    t = t[w]
     n_states = cell["n_states"]
     for name, idx, scale, unit, labels in state_groups(g.file, g, n_states):
         fig, axes = plt.subplots(len(idx), 1, figsize=(8, 2.2 * len(idx)), sharex=True, squeeze=False)
@@ -258,6 +275,10 @@ def plot_truth_vs_estimate(out_dir, g, cell, run):
     est = g["estimate_states"][run, :, :]
     n = min(t.size, tru.shape[0])
     t, tru, est = t[:n], tru[:n], est[:n]
+    w = window(t)
+    t, tru, est = t[w], tru[w], est[w]
+    if t.size == 0:
+        return
     names = attr_strings(g["truth_states"], "components", tru.shape[1])
     units = attr_strings(g["truth_states"], "component_units", tru.shape[1])
     for tag, title, idx in NAV_GROUPS:
@@ -288,6 +309,22 @@ def plot_truth_vs_estimate(out_dir, g, cell, run):
         emit(out_dir, f"truth_vs_estimate_run{run}_{tag}_{safe(cell['name'])}.png", fig)
 
 
+def innovation_ranges(g, n):
+    """Row ranges of `innovations` to histogram: all rows, or with --from-s each run's rows of the
+    epochs in the window (a run's rows are contiguous in epoch order, SCHEMA.md)."""
+    if FROM_S is None or "innovation_offset" not in g:
+        return [(0, n)]
+    w = window(g["time"][:])
+    ranges = []
+    for r in range(g["innovation_offset"].shape[0]):
+        off = g["innovation_offset"][r, :][w]
+        cnt = g["innovation_count"][r, :][w]
+        ok = (off >= 0) & (cnt > 0)
+        if ok.any():
+            ranges.append((int(off[ok].min()), int((off[ok] + cnt[ok]).max())))
+    return ranges
+
+
 def plot_innovations(out_dir, g, cell):
     if "innovations" not in g:
         return
@@ -299,13 +336,14 @@ def plot_innovations(out_dir, g, cell):
     counts = {0: np.zeros(100), 1: np.zeros(100), 2: np.zeros(100)}
     totals = {0: 0, 1: 0, 2: 0}
     block = 1 << 20
-    for s in range(0, n, block):
-        rows = ds[s: s + block]
-        acc = rows["accepted"] == 1
-        for k in (0, 1, 2):
-            z = rows["normalized"][acc & (rows["kind"] == k)].astype(float)
-            totals[k] += z.size
-            counts[k] += np.histogram(z, bins=edges)[0]
+    for lo, hi in innovation_ranges(g, n):
+        for s in range(lo, hi, block):
+            rows = ds[s: min(s + block, hi)]
+            acc = rows["accepted"] == 1
+            for k in (0, 1, 2):
+                z = rows["normalized"][acc & (rows["kind"] == k)].astype(float)
+                totals[k] += z.size
+                counts[k] += np.histogram(z, bins=edges)[0]
     kinds = [(k, t) for k, t in ((0, "pseudorange"), (1, "pseudorange rate"), (2, "position/velocity fix component"))
              if totals[k] > 0]
     if not kinds:
@@ -360,7 +398,10 @@ def main():
     p.add_argument("out_dir")
     p.add_argument("--cell", default="")
     p.add_argument("--run", type=int, default=0)
+    p.add_argument("--from-s", type=float, default=None, help="analysis window t >= T0 (s since run start)")
     a = p.parse_args()
+    global FROM_S
+    FROM_S = a.from_s
     os.makedirs(a.out_dir, exist_ok=True)
     with open(a.summary) as f:
         summary = json.load(f)

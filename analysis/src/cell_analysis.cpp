@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <memory>
 #include <set>
 
@@ -34,6 +35,15 @@ struct RunPasses {
   std::unique_ptr<OutagePass> outage;
 };
 
+// RMS horizontal error over the window's epochs (the definition of run_rms_horizontal_error_m,
+// results_file.hpp, restricted to the window).
+double rms_horizontal(const RunHistory& h, int epochs) {
+  double sum2 = 0.0;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(epochs); ++k)
+    sum2 += h.pos_ned[k * 3] * h.pos_ned[k * 3] + h.pos_ned[k * 3 + 1] * h.pos_ned[k * 3 + 1];
+  return epochs > 0 ? std::sqrt(sum2 / epochs) : kNaN;
+}
+
 RunPasses read_runs(const CampaignFile& file, const CellInfo& cell, const std::vector<int>& ok,
                     const CellStats& st, const AnalysisOptions& opt, CellAnalysis& a) {
   RunPasses p;
@@ -47,8 +57,9 @@ RunPasses read_runs(const CampaignFile& file, const CellInfo& cell, const std::v
   RunFields fields;
   fields.innovations = cell.has_innovations;
   for (int r : ok) {
-    const RunHistory h = file.read_run(cell, r, fields);
+    const RunHistory h = read_window(file, cell, r, fields, a.window_first_epoch);
     const int K = std::min(h.epochs, E);
+    if (a.window_first_epoch > 0) a.run_rms_horizontal[static_cast<std::size_t>(r)] = rms_horizontal(h, K);
     p.accuracy->add(h, K);
     p.ratio->add(h, K);
     p.mse->add(h, K);
@@ -73,12 +84,15 @@ CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell, const 
   // campaign excluded them), the same set as the writer's stats/.
   const std::vector<int> ok = file.statistics_runs(cell);
   a.n_statistics = static_cast<int>(ok.size());
-  const CellStats st = completed_run_stats(file, cell, status, a.n_statistics, a.stats_source);
+  CellStats st = completed_run_stats(file, cell, status, a.n_statistics, a.stats_source);
+  a.window_first_epoch = window_first_epoch(file, cell, st.time, opt);
+  drop_epochs(st, a.window_first_epoch);
+  if (!st.time.empty()) a.window_start = st.time.front();
   a.time = st.time;
   a.horizontal_rms = st.horizontal_rms;
   a.run_rms_horizontal.assign(static_cast<std::size_t>(cell.runs), kNaN);
   a.run_outage_end_horizontal.assign(static_cast<std::size_t>(cell.runs), kNaN);
-  {
+  if (a.window_first_epoch == 0) {
     const std::vector<double> rms = file.run_scalar(cell, "run_rms_horizontal_error_m");
     for (int r : ok)
       if (static_cast<std::size_t>(r) < rms.size())
@@ -110,8 +124,11 @@ CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell, const 
   const std::vector<Checkpoint> cps = checkpoints(cell, st.time);
   a.states = state_checks(st, passes.ratio.get(), cell.n_states, cps, alpha);
   if (passes.whiteness) a.whiteness = record_whiteness(*passes.whiteness, cell.record_interval, opt.max_lag, alpha);
-  if (cell.has_gps_whiteness && !ok.empty()) a.gps_whiteness = gps_whiteness(sums, cell.gps_rate_hz, alpha);
-  a.credibility = credibility_check(file, cell, ok, st, passes.mse.get(), cps, opt, alpha, a.histories_missing);
+  // The GPS-epoch sums are over whole runs: a window that drops epochs cannot use them.
+  a.whiteness_gps_epochs = cell.has_gps_whiteness && a.window_first_epoch == 0;
+  if (a.whiteness_gps_epochs && !ok.empty()) a.gps_whiteness = gps_whiteness(sums, cell.gps_rate_hz, alpha);
+  a.credibility = credibility_check(file, cell, a.window_first_epoch, ok, st, passes.mse.get(), cps, opt, alpha,
+                                    a.histories_missing);
   a.outage = outage_summary(*passes.outage, st, opt);
   a.verdict = cell_verdict(a);
   return a;

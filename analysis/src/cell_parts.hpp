@@ -36,6 +36,18 @@ std::vector<std::string> phase_names(const CellInfo& c);
 /// Index into phase_names() of time t (s).
 int phase_of(const CellInfo& c, double t);
 
+// ---- the analysis window, AnalysisOptions::from_s (analysis_window.cpp) ----
+
+/// First epoch of `time` inside the window (t >= from_s), 0 without a window.
+/// @throws AnalysisInputError naming --from-s if it is not finite and >= 0 or is beyond the last epoch
+int window_first_epoch(const CampaignFile& file, const CellInfo& cell, const std::vector<double>& time,
+                       const AnalysisOptions& opt);
+/// Drop the epochs before k0 from the statistics / from a run's histories.
+void drop_epochs(CellStats& st, int k0);
+void drop_epochs(RunHistory& h, int k0);
+/// CampaignFile::read_run cut to the window starting at epoch k0.
+RunHistory read_window(const CampaignFile& file, const CellInfo& cell, int run, const RunFields& fields, int k0);
+
 // ---- statistics of the completed runs (cell_stats.cpp) ----
 
 /// The cell's per-epoch statistics over its `statistics_runs` runs (CampaignFile::statistics_runs):
@@ -95,9 +107,9 @@ class MsePass {
  private:
   int n_;
 };
-/// Second pass over the ok runs against the first pass's MSE matrices. Evaluated when the cell
-/// has histories and more ok runs than states, else `why_not`.
-CredibilitySummary credibility_check(const CampaignFile& file, const CellInfo& cell,
+/// Second pass over the ok runs (histories from epoch k0, the window) against the first pass's
+/// MSE matrices. Evaluated when the cell has histories and more ok runs than states, else `why_not`.
+CredibilitySummary credibility_check(const CampaignFile& file, const CellInfo& cell, int k0,
                                      const std::vector<int>& ok, const CellStats& st, const MsePass* mse,
                                      const std::vector<Checkpoint>& cps, const AnalysisOptions& opt,
                                      double alpha, const std::string& histories_missing);

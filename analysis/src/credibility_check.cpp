@@ -40,7 +40,7 @@ struct GammaSums {
 };
 
 // Second pass: sum of gamma_i and |gamma_i| per epoch over the ok runs.
-GammaSums gamma_sums(const CampaignFile& file, const CellInfo& cell, const std::vector<int>& ok,
+GammaSums gamma_sums(const CampaignFile& file, const CellInfo& cell, int k0, const std::vector<int>& ok,
                      const MsePass& pass, int E, int n) {
   const std::size_t nn = static_cast<std::size_t>(n * n);
   std::vector<Eigen::MatrixXd> L(static_cast<std::size_t>(E));
@@ -60,7 +60,7 @@ GammaSums gamma_sums(const CampaignFile& file, const CellInfo& cell, const std::
   fields.sigma = false;
   fields.ned = false;
   for (int r : ok) {
-    const RunHistory h = file.read_run(cell, r, fields);
+    const RunHistory h = read_window(file, cell, r, fields, k0);
     const int K = std::min(h.epochs, E);
     for (std::size_t k = 0; k < static_cast<std::size_t>(K); ++k) {
       if (!good[k]) continue;
@@ -79,7 +79,7 @@ GammaSums gamma_sums(const CampaignFile& file, const CellInfo& cell, const std::
 
 }  // namespace
 
-CredibilitySummary credibility_check(const CampaignFile& file, const CellInfo& cell, const std::vector<int>& ok,
+CredibilitySummary credibility_check(const CampaignFile& file, const CellInfo& cell, int k0, const std::vector<int>& ok,
                                      const CellStats& st, const MsePass* pass, const std::vector<Checkpoint>& cps,
                                      const AnalysisOptions& opt, double alpha, const std::string& histories_missing) {
   CredibilitySummary cr;
@@ -94,7 +94,7 @@ CredibilitySummary credibility_check(const CampaignFile& file, const CellInfo& c
   }
   cr.available = true;
   cr.null = credibility_null(N, n, opt.credibility_replicates);
-  const GammaSums g = gamma_sums(file, cell, ok, *pass, E, n);
+  const GammaSums g = gamma_sums(file, cell, k0, ok, *pass, E, n);
   double s_ii = 0.0, s_nci = 0.0;
   int c = 0;
   for (std::size_t k = 0; k < static_cast<std::size_t>(E); ++k) {

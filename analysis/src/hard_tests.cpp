@@ -166,12 +166,17 @@ HardTestResult credibility_result(const CredibilitySummary& cr) {
 
 HardTestResult whiteness_result(const CellAnalysis& a, int kind) {
   HardTestResult r;
-  const std::vector<WhitenessSummary>& list = a.info.has_gps_whiteness ? a.gps_whiteness : a.whiteness;
+  const std::vector<WhitenessSummary>& list = a.whiteness_gps_epochs ? a.gps_whiteness : a.whiteness;
   const WhitenessSummary* w = nullptr;
   for (const WhitenessSummary& x : list)
     if (x.kind == kInnovationKindNames[static_cast<std::size_t>(kind)]) w = &x;
   if (!w || !w->available) {
-    r.detail = "no pair of consecutive accepted innovations in the ok runs";
+    const bool window_without_innovations =
+        a.window_first_epoch > 0 && a.info.has_gps_whiteness && !(a.info.has_innovations && a.histories);
+    r.detail = window_without_innovations
+                   ? fmt::format("the GPS-epoch sums cover whole runs and the file stores no innovations to test "
+                                 "the window t >= {:.1f} s (--from-s)", a.window_start)
+                   : "no pair of consecutive accepted innovations in the ok runs";
     return r;
   }
   const WhitenessResult& x = w->result;

@@ -25,7 +25,8 @@ std::vector<std::array<double, 9>> read_ned(const h5::Id& g, const char* name) {
 
 }  // namespace
 
-LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& cell, double alpha, int n_blocks) {
+LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& cell, double alpha,
+                                     std::optional<double> from_s, int n_blocks) {
   LinCovComparison out;
   out.alpha = alpha;
   const h5::QuietErrors quiet;
@@ -49,7 +50,10 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
   // Epochs present in both (same record schedule: equal times).
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
   for (std::size_t k = 0, j = 0; k < st.time.size() && j < t.size();) {
-    if (std::abs(st.time[k] - t[j]) < 1e-6) pairs.emplace_back(k, j), ++k, ++j;
+    if (std::abs(st.time[k] - t[j]) < 1e-6) {
+      if (!from_s || st.time[k] >= *from_s) pairs.emplace_back(k, j);
+      ++k, ++j;
+    }
     else if (st.time[k] < t[j]) ++k;
     else ++j;
   }

@@ -24,6 +24,8 @@ OutagePass::OutagePass(const CellInfo& cell, const std::vector<double>& time, co
                        std::vector<double>& run_outage_end_horizontal)
     : exceed(opt.thresholds_m.size()), time_(time), opt_(opt), run_end_h_(run_outage_end_horizontal) {
   has_outage_ = cell.outage(start, end);
+  // Times to exceed and the pre-outage reference need the whole outage inside the window.
+  if (has_outage_ && opt.from_s && *opt.from_s > start) has_outage_ = false;
   k_end = has_outage_ ? last_before(time, end) : -1;
 }
 

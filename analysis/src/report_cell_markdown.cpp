@@ -194,6 +194,11 @@ std::string verdict(const CellAnalysis& a) {
 
 std::string outage(const CellAnalysis& a, const AnalysisOptions& opt) {
   const OutageSummary& o = a.outage;
+  double os = 0.0, oe = 0.0;
+  if (!o.available && a.info.outage(os, oe) && opt.from_s && *opt.from_s > os)
+    return fmt::format("### Outage\n\nNot analysed: the analysis window (t ≥ {:g} s, --from-s) starts after the "
+                       "outage began ({:.1f} s).\n\n",
+                       *opt.from_s, os);
   if (!o.available) return "";
   std::ostringstream md;
   md << fmt::format("### Outage ({:.1f} s)\n\nError at the end of the outage (epoch {:.1f} s), over {} runs "
@@ -249,7 +254,7 @@ std::string figures(const ReportContext& ctx, const CellAnalysis& a) {
 
 std::string cell_markdown(const ReportContext& ctx, const CellAnalysis& a) {
   return description(a) + accuracy(a) + consistency(a) + state_table(a) + credibility(a) + verdict(a) +
-         outage(a, ctx.opt) + lincov_markdown(compare_with_lincov(ctx.file, a.info, ctx.opt.alpha)) + figures(ctx, a);
+         outage(a, ctx.opt) + lincov_markdown(compare_with_lincov(ctx.file, a.info, ctx.opt.alpha, ctx.opt.from_s)) + figures(ctx, a);
 }
 
 }  // namespace navmc::analysis::detail

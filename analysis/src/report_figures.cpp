@@ -36,9 +36,10 @@ void make_figures(ReportContext& ctx, const std::string& json_path) {
   }
   const std::string dir = (std::filesystem::path(ctx.ro.out_dir) / "figures").string();
   std::string log;
-  const int rc = run_python(py, {script, ctx.file.path(), json_path, dir, "--cell", ctx.plot_cell, "--run",
-                                 std::to_string(ctx.ro.plot_run)},
-                            log);
+  std::vector<std::string> args = {script, ctx.file.path(), json_path, dir, "--cell", ctx.plot_cell, "--run",
+                                   std::to_string(ctx.ro.plot_run)};
+  if (ctx.opt.from_s) args.insert(args.end(), {"--from-s", fmt::format("{:.17g}", *ctx.opt.from_s)});
+  const int rc = run_python(py, args, log);
   if (rc != 0) {
     res.figure_message = fmt::format("figures not made: {} exited with {}: {}", script, rc, log);
     return;

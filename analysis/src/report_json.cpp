@@ -185,6 +185,7 @@ Json cell(const CellAnalysis& a) {
   j["factors"] = factors;
   double os = 0.0, oe = 0.0;
   if (a.info.outage(os, oe)) j["outage_window_s"] = Json::array({os, oe});
+  j["window_first_epoch_s"] = a.window_start;
   j["runs"] = a.info.runs;
   j["done"] = a.n_done;
   j["ok"] = a.n_ok;
@@ -269,6 +270,10 @@ Json header(const ReportContext& ctx) {
                      {"runs_done", ctx.state.runs_done}, {"runs_total", ctx.state.runs_total},
                      {"cells", cells},                   {"notice", incomplete_notice(ctx.state, f.path())}};
   j["alpha"] = ctx.opt.alpha;
+  // The analysis window: null = the whole run.
+  j["from_s"] = ctx.opt.from_s ? Json(*ctx.opt.from_s) : Json(nullptr);
+  j["from_s_definition"] = "every statistic, verdict and figure is over the record epochs with t >= from_s (s since "
+                           "run start); null = the whole run";
   j["alpha_definition"] = "family-wise false-alarm probability of one cell, split equally over its hard tests "
                           "(verdict.alpha_per_test); each test splits its share over its own family";
   j["whiteness_lags"] = ctx.opt.max_lag;
@@ -295,7 +300,7 @@ void write_summary_json(const ReportContext& ctx, const std::string& path) {
   Json cells = Json::array();
   for (const CellAnalysis& a : ctx.cells) {
     Json cj = cell(a);
-    cj["lincov"] = lincov_json(compare_with_lincov(ctx.file, a.info, ctx.opt.alpha));
+    cj["lincov"] = lincov_json(compare_with_lincov(ctx.file, a.info, ctx.opt.alpha, ctx.opt.from_s));
     cells.push_back(std::move(cj));
   }
   j["cells"] = cells;

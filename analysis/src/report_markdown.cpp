@@ -31,6 +31,10 @@ std::string header(const ReportContext& ctx) {
     for (const auto& [path, digest] : inputs) md << "- `" << path << "` `" << digest << "`  \n";
     md << "\n";
   }
+  md << (ctx.opt.from_s ? fmt::format("Analysis window: t ≥ {:g} s (`--from-s`): every statistic, verdict and figure "
+                                      "below is over the record epochs from {:g} s after the run start on.\n\n",
+                                      *ctx.opt.from_s, *ctx.opt.from_s)
+                        : std::string("Analysis window: the whole run (every record epoch).\n\n"));
   md << fmt::format("Significance: α = {} is the family-wise false-alarm probability of each cell, split equally "
                     "over the cell's hard tests (Bonferroni; the α per test is stated with each verdict), and each "
                     "test splits its share over its own family (epochs, lags, states × checkpoints or checkpoints). "

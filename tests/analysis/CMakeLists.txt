@@ -66,6 +66,17 @@ endif()
 add_navmc_test(NAME analysis_format_1_2_test SOURCES format_1_2_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
 # Issue 18 defect 1: a jamming cell has the loss-of-lock window and is analysed like an outage (~1 s).
 add_navmc_test(NAME analysis_jamming_denial_test SOURCES jamming_denial_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
+# The analysis window (--from-s): ANEES over the window by hand, a transient that fails and a steady
+# state that passes, too-short windows without a verdict, bad windows (~10 s: two 30-run campaigns).
+add_navmc_test(NAME analysis_window_test SOURCES analysis_window_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 120)
 # The NED small-angle attitude error in the file and the accuracy table; files without it (~2 s).
 add_navmc_test(NAME analysis_att_error_ned_file_test SOURCES att_error_ned_file_test.cpp
                LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
+# `navmc analyze/check --from-s` as a user runs them: the window in report.md and summary.json, the
+# check verdict over the window, exit 2 for bad windows (~5 s; spawns navmc: label cli).
+if(TARGET navmc)
+  add_navmc_test(NAME analysis_window_cli_test SOURCES analysis_window_cli_test.cpp LABELS cli
+                 LIBS navmc_montecarlo nlohmann_json::nlohmann_json TIMEOUT 120)
+  target_compile_definitions(analysis_window_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
+  add_dependencies(analysis_window_cli_test navmc)
+endif()

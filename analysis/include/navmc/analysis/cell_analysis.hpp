@@ -19,6 +19,8 @@
 #include "navmc/analysis/hard_tests.hpp"
 #include "navmc/analysis/statistics.hpp"
 
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,13 @@ struct AnalysisOptions {
   std::vector<std::string> matched_cells;
   /// Treat every cell as matched-model.
   bool all_matched = false;
+  /// Analysis window (`--from-s`): every statistic, test, table and figure is formed over the
+  /// record epochs with t >= from_s (s since run start, finite and >= 0; e.g. after convergence).
+  /// Unset: the whole run. Beyond a cell's last record epoch: AnalysisInputError. The per-run
+  /// GPS-epoch whiteness sums cover whole runs, so a window that drops epochs tests whiteness on
+  /// the stored record-epoch innovations instead (no verdict without them); the outage
+  /// statistics need the window to start before the outage.
+  std::optional<double> from_s;
 };
 
 /// An ensemble statistic tested at every epoch against its Bonferroni band (the core's test,
@@ -127,6 +136,13 @@ struct OutageSummary {
 
 struct CellAnalysis {
   CellInfo info;
+  /// The analysis window: first record epoch analysed (0: the whole run) and its time (s; NaN
+  /// without epochs). AnalysisOptions::from_s chooses it.
+  int window_first_epoch = 0;
+  double window_start = std::numeric_limits<double>::quiet_NaN();
+  /// The whiteness hard test uses the GPS-epoch sums (`gps_whiteness`), else the record-epoch
+  /// `whiteness` of the stored innovations.
+  bool whiteness_gps_epochs = false;
   int n_done = 0;              ///< runs completed (run_done = 1), of info.runs
   int n_ok = 0, n_diverged = 0, n_failed = 0, n_not_run = 0;
   /// ok runs flagged large-error (position error above info.large_error_position): results, in
@@ -156,14 +172,16 @@ struct CellAnalysis {
   std::vector<WhitenessSummary> whiteness;      ///< lags in record epochs (stored innovations)
   /// Lags in GPS epochs, from the per-run sums of the run engine (format >= 1.1): the hard test
   /// when present, else `whiteness` is.
-  std::vector<WhitenessSummary> gps_whiteness;
+  std::vector<WhitenessSummary> gps_whiteness;  ///< empty when the window drops epochs
   std::vector<StateConsistency> states;
   CredibilitySummary credibility;
   OutageSummary outage;
   /// The cell's verdict (what `navmc check` and the report's overview both print).
   CellVerdict verdict;
   // Per run slot (NaN unless ok), for paired comparisons.
-  std::vector<double> run_rms_horizontal;   ///< (m)
+  /// (m) over the window's record epochs (the stored run_rms_horizontal_error_m without a window
+  /// that drops epochs; from the histories with one, NaN without histories).
+  std::vector<double> run_rms_horizontal;
   std::vector<double> run_outage_end_horizontal;  ///< (m)
   // Ensemble series for the report (per epoch).
   std::vector<double> time, horizontal_rms;

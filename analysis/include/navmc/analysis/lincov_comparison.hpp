@@ -12,6 +12,7 @@
 #include "navmc/analysis/campaign_file.hpp"
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,9 +40,11 @@ struct LinCovComparison {
   std::vector<std::array<double, 9>> lincov_rms, filter_sigma, ensemble_rms;
 };
 
-/// Compare the cell's ensemble with its LinCov group (present = false when there is none).
+/// Compare the cell's ensemble with its LinCov group (present = false when there is none), over
+/// the epochs with t >= from_s (AnalysisOptions::from_s; unset: all).
 /// `blocks`: number of equal blocks of record epochs in the summary.
-LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& cell, double alpha, int blocks = 6);
+LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& cell, double alpha,
+                                     std::optional<double> from_s = std::nullopt, int blocks = 6);
 
 /// Markdown section of a report ("" when the cell has no LinCov group).
 std::string lincov_markdown(const LinCovComparison& c);
