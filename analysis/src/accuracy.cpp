@@ -89,7 +89,10 @@ std::vector<AccuracyRow> AccuracyPass::rows() const {
     const Quantity& Q = quantities()[q];
     if (!applies(Q, cell_)) continue;
     AccuracyRow row{Q.group, Q.name, Q.unit, {}};
-    for (const LogHistogram& h : hist_[q]) row.phases.push_back({h.rms(), h.percentile(0.95), h.count()});
+    // A phase without samples (e.g. before the outage when the --from-s window starts later)
+    // has no RMS: NaN ("n/a"), not 0.
+    for (const LogHistogram& h : hist_[q])
+      row.phases.push_back({h.count() > 0 ? h.rms() : kNaN, h.percentile(0.95), h.count()});
     out.push_back(std::move(row));
   }
   return out;

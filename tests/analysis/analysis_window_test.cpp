@@ -19,6 +19,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <string>
@@ -140,6 +142,32 @@ TEST(AnalysisWindow, WholeRunWhitenessSumsCannotTestAWindow) {
     EXPECT_NE(w->detail.find("--from-s"), std::string::npos) << w->detail;
   }
   EXPECT_EQ(a.verdict.outcome, CellOutcome::kNoVerdict) << a.verdict.summary;
+}
+
+TEST(AnalysisWindow, AWindowStartingInsideTheOutageHasNoOutageStatisticsAndNoBeforePhase) {
+  const std::string path = transient_file("full");
+  const CampaignFile file(path);
+  AnalysisOptions o;
+  o.from_s = 95.0;  // the outage is 90-105 s
+  const std::vector<CellAnalysis> cells = analyze_campaign(file, o);
+  const CellAnalysis& a = cells.front();
+  EXPECT_FALSE(a.outage.available);
+  ASSERT_EQ(a.phases, (std::vector<std::string>{"before", "during", "after"}));
+  ASSERT_FALSE(a.accuracy.empty());
+  for (const AccuracyRow& r : a.accuracy) {
+    EXPECT_EQ(r.phases[0].samples, 0) << r.group << " " << r.quantity;
+    EXPECT_TRUE(std::isnan(r.phases[0].rms)) << r.group << " " << r.quantity;
+    EXPECT_GT(r.phases[2].samples, 0) << r.group << " " << r.quantity;
+  }
+  ReportOptions ro;
+  ro.out_dir = (temp_dir() / "inside-outage").string();
+  ro.plots = false;
+  fs::create_directories(ro.out_dir);
+  const ReportResult r = write_report(file, cells, o, ro);
+  std::ifstream in(r.report_path);
+  const std::string md((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("Not analysed: the analysis window (t ≥ 95 s, --from-s) starts after the outage began"),
+            std::string::npos);
 }
 
 TEST(AnalysisWindow, BadWindowsAreInputErrorsNamingTheOption) {

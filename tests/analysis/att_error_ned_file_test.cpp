@@ -123,7 +123,8 @@ TEST(AttErrorNedFile, AccuracyRowsAreTheRmsOfTheStoredAngles) {
     for (std::size_t j = i; j < ned.size(); j += 3) sum2 += ned[j] * ned[j], ++n;
     double pooled = 0.0;
     long long samples = 0;
-    for (const AccuracyCell& c : rows[i]->phases) pooled += c.rms * c.rms * static_cast<double>(c.samples), samples += c.samples;
+    for (const AccuracyCell& c : rows[i]->phases)
+      if (c.samples > 0) pooled += c.rms * c.rms * static_cast<double>(c.samples), samples += c.samples;
     EXPECT_EQ(samples, n);
     EXPECT_NEAR(std::sqrt(pooled / static_cast<double>(samples)), std::sqrt(sum2 / static_cast<double>(n)),
                 1e-12 * std::sqrt(sum2 / static_cast<double>(n)));
