@@ -75,6 +75,8 @@ void write_dataset_attrs(const h5::Id& ds_id, const DatasetDef& d) {
     h5::write_attr(ds_id, dsattr::kFrame, schema::kStateFrameText);
     h5::write_attr(ds_id, dsattr::kComponents, schema::state_names());
     h5::write_attr(ds_id, dsattr::kComponentUnits, schema::state_units());
+  } else if (name == ds::kAttErrorNedDeg) {
+    h5::write_attr(ds_id, dsattr::kFrame, "local-level NED at the true position (small angles about north, east, down)");
   } else if (name.find("ned") != std::string::npos || name == ds::kAttErrorRpyDeg) {
     h5::write_attr(ds_id, dsattr::kFrame, "local-level NED at the true position (attitude: Euler z-y-x w.r.t. NED)");
   }

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <limits>
 #include <stdexcept>
 
 namespace navmc::mc {
@@ -112,6 +113,8 @@ void RunReader::read_records(std::uint32_t r, RunResult& run) const {
   constexpr hsize_t B = kNeesBlocks;
   std::vector<double> err(n * kNx), sig(n * kNx), nees(n), blk(n * B), nis(n);
   std::vector<double> pos(n * 3), vel(n * 3), att(n * 3);
+  // att_error_ned_deg: format 1.3 (absent from shards of older builds: NaN)
+  std::vector<double> att_ned(n * 3, std::numeric_limits<double>::quiet_NaN());
   std::vector<std::int16_t> dof(n), nsat(n), nrej(n);
   std::vector<std::uint32_t> ev(n);
   h5::read(d(ds::kError), {r, 0, 0}, {1, n, kNx}, err.data());
@@ -126,6 +129,7 @@ void RunReader::read_records(std::uint32_t r, RunResult& run) const {
   h5::read(d(ds::kPosErrorNed), {r, 0, 0}, {1, n, 3}, pos.data());
   h5::read(d(ds::kVelErrorNed), {r, 0, 0}, {1, n, 3}, vel.data());
   h5::read(d(ds::kAttErrorRpyDeg), {r, 0, 0}, {1, n, 3}, att.data());
+  if (has(ds::kAttErrorNedDeg)) h5::read(d(ds::kAttErrorNedDeg), {r, 0, 0}, {1, n, 3}, att_ned.data());
   run.records.resize(n);
   for (hsize_t k = 0; k < n; ++k) {
     EpochRecord& e = run.records[k];
@@ -145,6 +149,7 @@ void RunReader::read_records(std::uint32_t r, RunResult& run) const {
       e.pos_error_ned(j) = pos[k * 3 + static_cast<hsize_t>(j)];
       e.vel_error_ned(j) = vel[k * 3 + static_cast<hsize_t>(j)];
       e.att_error_rpy_deg(j) = att[k * 3 + static_cast<hsize_t>(j)];
+      e.att_error_ned_deg(j) = att_ned[k * 3 + static_cast<hsize_t>(j)];
     }
   }
   if (has(ds::kCovariance)) {
