@@ -101,13 +101,13 @@ BENCHMARK(BM_CampaignNoIo)
     ->Unit(benchmark::kMillisecond);
 
 #ifdef NAVMC_BENCH_HAVE_MONTECARLO
-// One cell of `runs` runs of the 120 s scenario, records at 1 Hz, HDF5 output in /tmp.
-mc::Campaign bench_campaign(std::uint32_t runs) {
+// One cell of `runs` runs of the `duration` s scenario, records at 1 Hz, HDF5 output in /tmp.
+mc::Campaign bench_campaign(std::uint32_t runs, const char* store = "full", double duration = kCampaignDuration) {
   mc::Campaign c = mc::parse_campaign_string(
-      "name = \"bench\"\nseed = 1\nruns = " + std::to_string(runs) +
-          "\nstore = \"full\"\n[output]\nevery_n_gps_epochs = 10\n",
+      "name = \"bench\"\nseed = 1\nruns = " + std::to_string(runs) + "\nstore = \"" + store +
+          "\"\n[output]\nevery_n_gps_epochs = 10\n",
       "bench-campaign", "/tmp");
-  Scenario sc = trajectory_scenario(kCampaignDuration);
+  Scenario sc = trajectory_scenario(duration);
   sc.seed = c.seed;
   c.base = sc;
   for (mc::Cell& cell : c.cells) cell.scenario = sc;
@@ -124,10 +124,12 @@ void BM_Campaign(benchmark::State& state) {
   opt.threads = threads;
   opt.force = true;
   std::uint64_t bad = 0;
-  double bytes = 0.0;
+  double bytes = 0.0, cpu = 0.0, serial_cpu = 0.0;
   for (auto _ : state) {
     const mc::CampaignOutcome out = mc::run_campaign(campaign, opt);
     bad += out.diverged() + out.failed();
+    cpu += out.cpu_time_s;
+    serial_cpu += out.serial_cpu_time_s;
     state.PauseTiming();
     bytes = static_cast<double>(std::filesystem::file_size(opt.output_path));
     std::filesystem::remove(opt.output_path);
@@ -138,6 +140,7 @@ void BM_Campaign(benchmark::State& state) {
       static_cast<double>(runs) * static_cast<double>(state.iterations()),
       benchmark::Counter::kIsRate);
   state.counters["file_kB_per_run"] = bytes / 1024.0 / runs;
+  state.counters["serial_pct"] = cpu > 0.0 ? 100.0 * serial_cpu / cpu : 0.0;
   state.counters["maxrss_MB"] = max_rss_mb();
 }
 BENCHMARK(BM_Campaign)
@@ -146,6 +149,46 @@ BENCHMARK(BM_Campaign)
     ->Args({2, 16})
     ->Args({1, 64})
     ->Args({2, 64})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The serial commit stage's share of the campaign's CPU time at one thread (Amdahl: the
+// speed-up on any number of cores is at most 100 / serial_pct). range(0): 0 = store "full",
+// 1 = store "summary"; range(1): run duration (s); range(2): runs.
+void BM_CampaignSerialShare(benchmark::State& state) {
+  const char* store = state.range(0) == 0 ? "full" : "summary";
+  const auto runs = static_cast<std::uint32_t>(state.range(2));
+  const mc::Campaign campaign = bench_campaign(runs, store, static_cast<double>(state.range(1)));
+  mc::RunOptions opt;
+  opt.output_path = "/tmp/navmc_bench_serial_" + std::to_string(::getpid()) + ".h5";
+  opt.threads = 1;
+  opt.force = true;
+  std::uint64_t bad = 0;
+  double cpu = 0.0, serial_cpu = 0.0, bytes = 0.0;
+  for (auto _ : state) {
+    const mc::CampaignOutcome out = mc::run_campaign(campaign, opt);
+    bad += out.diverged() + out.failed();
+    cpu += out.cpu_time_s;
+    serial_cpu += out.serial_cpu_time_s;
+    state.PauseTiming();
+    bytes = static_cast<double>(std::filesystem::file_size(opt.output_path));
+    std::filesystem::remove(opt.output_path);
+    state.ResumeTiming();
+  }
+  if (bad > 0) state.SkipWithError("some runs diverged or failed");
+  state.counters["runs_per_s"] = benchmark::Counter(
+      static_cast<double>(runs) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["serial_pct"] = cpu > 0.0 ? 100.0 * serial_cpu / cpu : 0.0;
+  state.counters["serial_ms_per_run"] =
+      1e3 * serial_cpu / (static_cast<double>(runs) * static_cast<double>(state.iterations()));
+  state.counters["file_kB_per_run"] = bytes / 1024.0 / runs;
+}
+BENCHMARK(BM_CampaignSerialShare)
+    ->ArgNames({"summary", "sim_s", "runs"})
+    ->Args({0, 120, 64})
+    ->Args({1, 120, 64})
+    ->Args({0, 3600, 4})
+    ->Args({1, 3600, 4})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 #endif

@@ -25,6 +25,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+double cpu_seconds(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0.0) return "--";
   const long long t = std::llround(s);
@@ -248,6 +254,11 @@ class RunSink {
       : campaign_(campaign), opt_(opt), writer_(writer), initial_(initial), out_(out), wall0_(wall0) {}
 
   void commit(const Work& w) {
+    const double cpu0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
+    commit_run(w);
+    out_.serial_cpu_time_s += cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - cpu0;
+  }
+  void commit_run(const Work& w) {
     if (w.cell != cell_) {
       if (cell_ >= 0) finish_cell(cell_);
       cell_ = w.cell;
@@ -384,6 +395,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   RunSource source(campaign, opt, initial);
   RunSink sink(campaign, opt, *writer, initial, out, wall0);
   tbb::task_arena arena(threads);
+  const double cpu0 = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
   try {
     arena.execute([&] {
       tbb::parallel_pipeline(
@@ -414,6 +426,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
     sink.end_progress();
     throw;
   }
+  out.cpu_time_s = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
   sink.show_progress(true);
   sink.end_progress();
 

@@ -71,6 +71,12 @@ struct CampaignOutcome {
   std::uint64_t runs_done_now = 0;     ///< completed in this session
   int threads = 1;
   double wall_time_s = 0.0;
+  /// CPU time (s, user + system) of this session's pipeline: the whole process, and the serial
+  /// commit stage alone (accumulator add, HDF5 writes, flushes, progress). Their ratio at one
+  /// thread is the serial share that bounds the speed-up on many cores (Amdahl); measured for
+  /// bench/, not a result.
+  double cpu_time_s = 0.0;
+  double serial_cpu_time_s = 0.0;
   std::vector<CellSummary> cells;
   std::uint64_t diverged() const;
   std::uint64_t failed() const;
