@@ -9,9 +9,11 @@ add_library(navmc_montecarlo STATIC
   src/h5.cpp
   src/h5_attributes.cpp
   src/h5_datasets.cpp
+  src/h5_chunks.cpp
   src/results_schema.cpp
   src/results_layout.cpp
   src/results_run.cpp
+  src/results_chunks.cpp
   src/results_resume.cpp
   src/results_inputs.cpp
   src/results_file.cpp
@@ -28,7 +30,8 @@ add_library(navmc_montecarlo STATIC
   src/matched_model.cpp
   src/lincov_output.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
-target_link_libraries(navmc_montecarlo PUBLIC navmc::core TBB::tbb PRIVATE $<BUILD_INTERFACE:navmc_options>)
+find_package(ZLIB REQUIRED)  # chunks deflated off the writer stage, as HDF5's deflate filter does
+target_link_libraries(navmc_montecarlo PUBLIC navmc::core TBB::tbb PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:navmc_options>)
 if(TARGET HDF5::HDF5)
   target_link_libraries(navmc_montecarlo PUBLIC HDF5::HDF5)
 else()

@@ -1,5 +1,6 @@
 #include "navmc/montecarlo/campaign_runner.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
+#include "results_chunks.hpp"
 
 #include "navmc/config/toml_table.hpp"
 #include "navmc/montecarlo/session_lock.hpp"
@@ -46,6 +47,7 @@ struct Work {
   std::shared_ptr<const PreparedScenario> prepared;
   std::string prepare_error;
   RunResult result;
+  std::shared_ptr<const EncodedRun> encoded;  // its histories as stored, built beside the run
 };
 using WorkPtr = std::shared_ptr<Work>;
 
@@ -273,7 +275,7 @@ class RunSink {
     tally_.add(r.status, r.large_error, r.reason, sc.final_horizontal_error, sc.final_time);
     if (r.status == RunStatus::kDiverged) ++diverged_;
     if (r.status == RunStatus::kFailed) ++failed_;
-    writer_.write_run(cell_, r, acc_);
+    writer_.write_run(cell_, r, acc_, w.encoded.get());
     ++out_.runs_done_now;
     if (opt_.selection.ordinal(static_cast<std::uint64_t>(cell_), w.run, campaign_.runs) + 1 ==
         opt_.selection.owned_in_cell(static_cast<std::uint64_t>(cell_), campaign_.runs)) {
@@ -403,7 +405,12 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
           tbb::make_filter<void, WorkPtr>(tbb::filter_mode::serial_in_order,
                                           [&](tbb::flow_control& fc) { return source.next(fc); }) &
               tbb::make_filter<WorkPtr, WorkPtr>(tbb::filter_mode::parallel,
-                                                 [&](WorkPtr w) { return execute(campaign, std::move(w)); }) &
+                                                 [&](WorkPtr w) {
+                                                   w = execute(campaign, std::move(w));
+                                                   // Encoding and compression here, not in the serial sink.
+                                                   w->encoded = writer->encode_run(w->cell, w->result);
+                                                   return w;
+                                                 }) &
               tbb::make_filter<WorkPtr, void>(tbb::filter_mode::serial_in_order,
                                               [&](WorkPtr w) { sink.commit(*w); }));
     });

@@ -136,6 +136,7 @@ std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, co
   impl->deflate = c.output.compression_level;
   impl->file = h5::create_file(path);
   impl->create_layout(session);
+  impl->build_chunk_plans();
   // On the same handle: a close and reopen would let a reader polling for the new file take
   // its lock in between and fail the campaign before its first run.
   h5::start_swmr_write(impl->file);
@@ -150,8 +151,13 @@ std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, co
   return w;
 }
 
-void ResultsWriter::write_run(int cell, const RunResult& run, const EnsembleAccumulator& after) {
-  impl_->write_run(cell, run, after);
+std::shared_ptr<const EncodedRun> ResultsWriter::encode_run(int cell, const RunResult& run) const {
+  return std::make_shared<const EncodedRun>(impl_->encode_run(cell, run));
+}
+
+void ResultsWriter::write_run(int cell, const RunResult& run, const EnsembleAccumulator& after,
+                              const EncodedRun* encoded) {
+  impl_->write_run(cell, run, after, encoded);
 }
 
 void ResultsWriter::write_cell_stats(int cell, const EnsembleAccumulator& acc) {

@@ -190,6 +190,7 @@ std::unique_ptr<ResultsWriter> ResultsWriter::resume(const std::string& path, co
   std::vector<CellResumeState> states(c.cells.size());
   for (const Cell& cell : c.cells) states.at(static_cast<std::size_t>(cell.index)) = restore_cell(*impl, cell);
   impl->close_cell();
+  impl->build_chunk_plans();
   write_session_attrs(impl->file, session);
   if (!mixed.empty()) schema::put(impl->file, root::kMixedBuilds, mixed);
   const std::int64_t sessions = h5::read_attr_int(impl->file, root::kSessions.name);

@@ -10,32 +10,88 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string_view>
 
 namespace navmc::mc {
 namespace {
 
 namespace ds = schema::ds;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using schema::DatasetDef;
+using schema::Shape;
 constexpr hsize_t kNx = state::kNx;
 constexpr hsize_t kBlocks = kNeesBlocks;
 constexpr hsize_t kNed = kNedComponents;
 
+// The per-run, per-epoch histories ([R, E, ...] and the showcase [K, E, W]).
+bool is_history(Shape s) {
+  return s == Shape::kRunEpoch || s == Shape::kRunEpochW || s == Shape::kRunEpochCov || s == Shape::kShowcase;
+}
+
+// Values per epoch of a history (product of its axes after the epoch axis).
+hsize_t row_elements(const h5::Id& set) {
+  const std::vector<hsize_t> dims = h5::dims(set);
+  hsize_t w = 1;
+  for (std::size_t a = 2; a < dims.size(); ++a) w *= dims[a];
+  return w;
+}
+
+h5::Type memory_type(schema::Element e) {
+  using schema::Element;
+  switch (e) {
+    case Element::kF64: return h5::Type::kF64;
+    case Element::kI64: return h5::Type::kI64;
+    case Element::kI32: return h5::Type::kI32;
+    case Element::kI16: return h5::Type::kI16;
+    case Element::kI8: return h5::Type::kI8;
+    case Element::kU8: return h5::Type::kU8;
+    case Element::kU32: return h5::Type::kU32;
+    case Element::kReason:
+    case Element::kInnovation: break;
+  }
+  throw std::logic_error("results writer: no numeric memory type for a string or record dataset");
+}
+
 }  // namespace
 
-void ResultsWriter::Impl::write_run(int cell_index, const RunResult& run, const EnsembleAccumulator& acc) {
+void ResultsWriter::Impl::build_chunk_plans() {
+  plans.assign(campaign->cells.size(), {});
+  for (const Cell& c : campaign->cells) {
+    open_cell(c.index);
+    CellChunkPlans& cp = plans[static_cast<std::size_t>(c.index)];
+    for (const DatasetDef& def : schema::cell_datasets()) {
+      if (!is_history(def.shape) || !has(def.name)) continue;
+      const h5::ChunkLayout l = h5::chunk_layout(d(def.name));
+      if (ChunkPlan::supported(l)) cp.plans.push_back(ChunkPlan::from(def.name, def.element, l));
+    }
+  }
+  close_cell();
+}
+
+void ResultsWriter::Impl::write_run(int cell_index, const RunResult& run, const EnsembleAccumulator& acc,
+                                    const EncodedRun* encoded) {
   open_cell(cell_index);
   extend_epoch_axis(cell_index, run, acc);
   // ---- step 1: the run's data and the accumulator ----
   const std::uint32_t r = run.run_index;
   write_run_scalars(r, run);
-  if (has(ds::kError) && !run.records.empty()) {
-    write_histories(r, run);
-    if (has(ds::kCovariance) && run.covariances.size() == run.records.size()) write_covariance(r, run);
+  if (!run.records.empty()) {
+    EncodedRun here;
+    if (!encoded || encoded->cell != cell_index) {  // not from the parallel stage (merge, tests)
+      here = encode_run(cell_index, run);
+      encoded = &here;
+    }
+    write_histories(r, run, *encoded);
     if (has(ds::kInnovations)) write_innovations(r, run);
   }
   write_whiteness(r, run);
-  if (has(ds::kTruthStates) && r < showcase_runs() && !run.records.empty()) write_showcase(r, run);
   commit(r, run, acc);
+}
+
+EncodedRun ResultsWriter::Impl::encode_run(int cell_index, const RunResult& run) const {
+  EncodedRun e = encode_run_histories(plans.at(static_cast<std::size_t>(cell_index)), run,
+                                      run.run_index < showcase_runs());
+  e.cell = cell_index;
+  return e;
 }
 
 void ResultsWriter::Impl::extend_epoch_axis(int cell_index, const RunResult& run, const EnsembleAccumulator& acc) {
@@ -83,71 +139,57 @@ void ResultsWriter::Impl::write_run_scalars(std::uint32_t r, const RunResult& ru
   put_run(ds::kRunLargeErrorTimeS, r, run.large_error_time);
 }
 
-void ResultsWriter::Impl::write_histories(std::uint32_t r, const RunResult& run) {
-  const hsize_t n = run.records.size();
-  std::vector<double> err(n * kNx), sig(n * kNx), nees(n), blk(n * kBlocks), nis(n);
-  std::vector<double> pos(n * 3), vel(n * 3), att(n * 3);
-  std::vector<std::int16_t> dof(n), nsat(n), nrej(n);
-  std::vector<std::uint32_t> ev(n);
-  for (hsize_t k = 0; k < n; ++k) {
-    const EpochRecord& e = run.records[k];
-    for (hsize_t j = 0; j < kNx; ++j) {
-      err[k * kNx + j] = e.error(static_cast<int>(j));
-      sig[k * kNx + j] = e.sigma(static_cast<int>(j));
-    }
-    nees[k] = e.nees;
-    for (hsize_t j = 0; j < kBlocks; ++j) blk[k * kBlocks + j] = e.block_nees[j];
-    nis[k] = e.nis;
-    dof[k] = static_cast<std::int16_t>(e.nis_dof);
-    nsat[k] = static_cast<std::int16_t>(e.n_satellites);
-    nrej[k] = static_cast<std::int16_t>(e.n_rejected);
-    ev[k] = e.events;
-    for (hsize_t j = 0; j < 3; ++j) {
-      pos[k * 3 + j] = e.pos_error_ned(static_cast<int>(j));
-      vel[k * 3 + j] = e.vel_error_ned(static_cast<int>(j));
-      att[k * 3 + j] = e.att_error_rpy_deg(static_cast<int>(j));
+void ResultsWriter::Impl::write_histories(std::uint32_t r, const RunResult& run, const EncodedRun& encoded) {
+  for (const EncodedDataset& e : encoded.datasets) {
+    const ChunkPlan* p = plans[static_cast<std::size_t>(cell)].find(e.name);
+    std::vector<hsize_t> offset(p->rank, 0);
+    offset[0] = r;
+    for (const EncodedChunk& c : e.chunks) {
+      offset[1] = c.epoch;
+      h5::write_chunk(d(e.name), offset, c.filter_mask, c.bytes.data(), c.bytes.size());
     }
   }
-  h5::write(d(ds::kError), {r, 0, 0}, {1, n, kNx}, err.data());
-  h5::write(d(ds::kSigma), {r, 0, 0}, {1, n, kNx}, sig.data());
-  h5::write(d(ds::kNees), {r, 0}, {1, n}, nees.data());
-  h5::write(d(ds::kNeesBlock), {r, 0, 0}, {1, n, kBlocks}, blk.data());
-  h5::write(d(ds::kNis), {r, 0}, {1, n}, nis.data());
-  h5::write(d(ds::kNisDof), {r, 0}, {1, n}, dof.data());
-  h5::write(d(ds::kNSatellites), {r, 0}, {1, n}, nsat.data());
-  h5::write(d(ds::kNRejected), {r, 0}, {1, n}, nrej.data());
-  h5::write(d(ds::kEvents), {r, 0}, {1, n}, ev.data());
-  h5::write(d(ds::kPosErrorNed), {r, 0, 0}, {1, n, 3}, pos.data());
-  h5::write(d(ds::kVelErrorNed), {r, 0, 0}, {1, n, 3}, vel.data());
-  h5::write(d(ds::kAttErrorRpyDeg), {r, 0, 0}, {1, n, 3}, att.data());
+  // What the encoder could not build (a layout it does not reproduce) goes through HDF5.
+  const bool covariance = run.covariances.size() == run.records.size();
+  for (const DatasetDef& def : schema::cell_datasets()) {
+    if (!is_history(def.shape) || !has(def.name) || plans[static_cast<std::size_t>(cell)].find(def.name)) continue;
+    const std::string_view name(def.name);
+    if (name == ds::kInnovationOffset || (name == ds::kCovariance && !covariance) ||
+        (def.shape == Shape::kShowcase && r >= showcase_runs()))
+      continue;
+    write_history_rows(r, def.name, history_rows(def.name, run, row_elements(d(def.name))), run.records.size());
+  }
 }
 
-void ResultsWriter::Impl::write_covariance(std::uint32_t r, const RunResult& run) {
-  const hsize_t n = run.records.size();
-  std::vector<double> P(n * kNx * kNx);
-  for (hsize_t k = 0; k < n; ++k)
-    for (hsize_t i = 0; i < kNx; ++i)
-      for (hsize_t j = 0; j < kNx; ++j)
-        P[(k * kNx + i) * kNx + j] = run.covariances[k](static_cast<int>(i), static_cast<int>(j));
-  h5::write(d(ds::kCovariance), {r, 0, 0, 0}, {1, n, kNx, kNx}, P.data());
+void ResultsWriter::Impl::write_history_rows(std::uint32_t r, const char* name, const std::vector<unsigned char>& rows,
+                                             hsize_t n) {
+  const h5::Id& set = d(name);
+  std::vector<hsize_t> start(h5::dims(set).size(), 0), count = h5::dims(set);
+  start[0] = r;
+  count[0] = 1;
+  count[1] = n;
+  h5::write(set, memory_type(schema::dataset(name).element), start, count, rows.data());
 }
 
 void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& run) {
   const hsize_t n = run.records.size();
-  std::vector<std::int64_t> offset(n);
-  std::vector<std::int16_t> count(n);
-  std::vector<schema::InnovationRecord> rows;
   const std::int64_t start = innovation_end;
-  for (hsize_t k = 0; k < n; ++k) {
-    const EpochRecord& e = run.records[k];
-    offset[k] = start + static_cast<std::int64_t>(rows.size());
-    count[k] = static_cast<std::int16_t>(e.innovations.size());
-    for (const SatelliteInnovation& s : e.innovations)
+  const std::vector<unsigned char> offsets = history_rows(ds::kInnovationOffset, run, 1, start);
+  if (const ChunkPlan* p = plans[static_cast<std::size_t>(cell)].find(ds::kInnovationOffset)) {
+    std::vector<hsize_t> at(p->rank, 0);
+    at[0] = r;
+    for (const EncodedChunk& c : encode_rows(*p, offsets.data(), n)) {
+      at[1] = c.epoch;
+      h5::write_chunk(d(ds::kInnovationOffset), at, c.filter_mask, c.bytes.data(), c.bytes.size());
+    }
+  } else {
+    write_history_rows(r, ds::kInnovationOffset, offsets, n);
+  }
+  std::vector<schema::InnovationRecord> rows;
+  for (hsize_t k = 0; k < n; ++k)
+    for (const SatelliteInnovation& s : run.records[k].innovations)
       rows.push_back({static_cast<std::int16_t>(s.prn), static_cast<std::uint8_t>(s.kind),
                       static_cast<std::uint8_t>(s.accepted ? 1 : 0), s.normalized});
-  }
-  h5::write(d(ds::kInnovationOffset), {r, 0}, {1, n}, offset.data());
-  h5::write(d(ds::kInnovationCount), {r, 0}, {1, n}, count.data());
   const hsize_t m = rows.size();
   h5::grow(d(ds::kInnovations), 0, static_cast<hsize_t>(start) + m);
   const h5::Id mem = schema::innovation_type(/*stored_form=*/false);
@@ -174,19 +216,6 @@ void ResultsWriter::Impl::write_whiteness(std::uint32_t r, const RunResult& run)
   h5::write(d(ds::kRunWhitenessLagCount), {r, 0, 0}, {1, K, L}, lcount.data());
   h5::write(d(ds::kRunWhitenessSqSum), {r, 0}, {1, K}, qsum.data());
   h5::write(d(ds::kRunWhitenessSqCount), {r, 0}, {1, K}, qcount.data());
-}
-
-void ResultsWriter::Impl::write_showcase(std::uint32_t r, const RunResult& run) {
-  const hsize_t n = run.records.size();
-  constexpr hsize_t w = kNavComponents;
-  std::vector<double> tr(n * w), es(n * w);
-  for (hsize_t k = 0; k < n; ++k)
-    for (hsize_t j = 0; j < w; ++j) {
-      tr[k * w + j] = run.records[k].truth_states[j];
-      es[k * w + j] = run.records[k].estimate_states[j];
-    }
-  h5::write(d(ds::kTruthStates), {r, 0, 0}, {1, n, w}, tr.data());
-  h5::write(d(ds::kEstimateStates), {r, 0, 0}, {1, n, w}, es.data());
 }
 
 void ResultsWriter::Impl::commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc) {

@@ -6,6 +6,7 @@
 #include "navmc/montecarlo/input_files.hpp"
 #include "navmc/montecarlo/results_file.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
+#include "results_chunks.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -38,6 +39,9 @@ struct ResultsWriter::Impl {
   };
   std::vector<SpaceChunk> space_chunks;  // of cell space_chunks_cell's open datasets
   int space_chunks_cell = -1;
+  /// Per cell, the histories the parallel stage encodes; fixed once the file is open (read by
+  /// encode_run from any thread).
+  std::vector<CellChunkPlans> plans;
 
   /// Whether a shard of a store = "summary" campaign: it keeps the per-run histories the
   /// statistics are computed from, so that merge can recompute stats/ in run order.
@@ -49,6 +53,8 @@ struct ResultsWriter::Impl {
   /// Whether dataset `d` exists in cell `c` of this campaign (store mode, options).
   bool stored_in(const schema::DatasetDef& d, const Cell& c) const;
   void create_layout(const SessionInfo& session);
+  /// Fill `plans` from the datasets of every cell (after create_layout or the resume checks).
+  void build_chunk_plans();
 
   // ---- the open cell (results_file.cpp) ----
   void open_cell(int index);
@@ -74,17 +80,19 @@ struct ResultsWriter::Impl {
   void check_space(const RunResult& run);
 
   // ---- one run and the statistics (results_run.cpp) ----
-  void write_run(int cell_index, const RunResult& run, const EnsembleAccumulator& acc);
+  void write_run(int cell_index, const RunResult& run, const EnsembleAccumulator& acc, const EncodedRun* encoded);
+  /// Thread-safe (no HDF5 calls, `plans` only).
+  EncodedRun encode_run(int cell_index, const RunResult& run) const;
   void write_stats(const EnsembleAccumulator& acc);
 
  private:
   void extend_epoch_axis(int cell_index, const RunResult& run, const EnsembleAccumulator& acc);
   void write_run_scalars(std::uint32_t r, const RunResult& run);
-  void write_histories(std::uint32_t r, const RunResult& run);
-  void write_covariance(std::uint32_t r, const RunResult& run);
+  /// The run's histories: the encoded chunks as they are, the rest through ordinary writes.
+  void write_histories(std::uint32_t r, const RunResult& run, const EncodedRun& encoded);
+  void write_history_rows(std::uint32_t r, const char* name, const std::vector<unsigned char>& rows, hsize_t n);
   void write_innovations(std::uint32_t r, const RunResult& run);
   void write_whiteness(std::uint32_t r, const RunResult& run);
-  void write_showcase(std::uint32_t r, const RunResult& run);
   void commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc);
 };
 

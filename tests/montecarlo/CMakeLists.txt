@@ -14,3 +14,5 @@ add_navmc_test(NAME montecarlo_cluster_cli_test SOURCES cluster_cli_test.cpp LIB
 target_compile_definitions(montecarlo_cluster_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
 add_dependencies(montecarlo_cluster_cli_test navmc)
 add_navmc_test(NAME montecarlo_matched_model_test SOURCES matched_model_test.cpp LIBS navmc_montecarlo)
+# The writer's own chunk encoding against HDF5's pipeline, chunk by chunk (issue 15 §1): ~1 s.
+add_navmc_test(NAME montecarlo_writer_chunks_test SOURCES writer_chunks_test.cpp LIBS navmc_montecarlo TIMEOUT 60)

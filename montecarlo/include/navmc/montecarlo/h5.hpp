@@ -227,6 +227,37 @@ void read(const Id& dataset, const std::vector<hsize_t>& start, const std::vecto
 std::vector<double> read_all_double(const Id& dataset);
 std::vector<std::int64_t> read_all_int(const Id& dataset);
 
+// ---- chunks as stored (h5_chunks.cpp) ----
+/// How a chunked dataset stores its chunks: what an encoder needs to build them itself.
+struct ChunkLayout {
+  std::vector<hsize_t> dims;        ///< current extent
+  std::vector<hsize_t> chunk;       ///< chunk shape
+  std::size_t element_size = 0;     ///< bytes per element of the stored type
+  bool little_endian = false;       ///< stored type is little-endian (or single-byte / compound of those)
+  std::vector<unsigned char> fill;  ///< fill value of one element in the stored type
+  bool shuffle = false;             ///< pipeline: shuffle (element size) ...
+  int deflate = 0;                  ///< ... then deflate at this level (0: none)
+  bool other_filters = false;       ///< any filter besides shuffle/deflate (no direct writes)
+};
+/// @throws std::runtime_error for a dataset that is not chunked
+ChunkLayout chunk_layout(const Id& dataset);
+/// Store one chunk as given: `bytes` is the chunk after the dataset's filter pipeline
+/// (`filter_mask` bit i set = filter i skipped), `offset` its first element (a multiple of the
+/// chunk shape, inside the current extent). Bypasses the chunk cache and the type conversion.
+void write_chunk(const Id& dataset, const std::vector<hsize_t>& offset, std::uint32_t filter_mask,
+                 const void* bytes, std::size_t size);
+/// One stored chunk: its offset, filter mask and bytes as in the file (still filtered).
+struct StoredChunk {
+  std::vector<hsize_t> offset;
+  std::uint32_t filter_mask = 0;
+  std::vector<unsigned char> bytes;
+};
+/// Number of allocated chunks of a dataset.
+hsize_t chunk_count(const Id& dataset);
+/// Allocated chunk `index` (0 <= index < chunk_count, in HDF5's index order), with its bytes
+/// when `with_bytes` (else only offset, mask and bytes.size() via `stored_size`).
+StoredChunk read_chunk(const Id& dataset, hsize_t index, bool with_bytes, hsize_t* stored_size = nullptr);
+
 // ---- raw contents (for digests) ----
 /// The stored bytes of an attribute or dataset in its own file type (no conversion), with the
 /// type's HDF5 class number and size and the extent; variable-length strings by content.

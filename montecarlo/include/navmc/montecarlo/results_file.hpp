@@ -96,6 +96,9 @@ struct RunScalars {
 };
 RunScalars run_scalars(const RunResult& run);
 
+/// A run's histories in their stored chunks (results_chunks.hpp, private to the library).
+struct EncodedRun;
+
 class ResultsWriter {
  public:
   /// Create `path` (truncating) with the whole layout for `campaign`, then switch the same handle
@@ -117,8 +120,14 @@ class ResultsWriter {
   /// Whether the output's file system has room for committing `run` to `cell` (an upper bound
   /// of what it allocates). @throws NoSpaceError naming the file and the sizes
   void check_space(int cell, const RunResult& run);
+  /// The run's histories encoded as stored (chunk buffers, shuffled and deflated): the expensive
+  /// part of committing a run, done here so that it can run on any thread, concurrently with
+  /// other encode_run calls and with the writer's other functions (it makes no HDF5 call).
+  std::shared_ptr<const EncodedRun> encode_run(int cell, const RunResult& run) const;
   /// Commit one run (data, then accumulator `after` that already includes it, then its flag).
-  void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after);
+  /// `encoded`: encode_run(cell, run), or null to encode here (the file is the same either way).
+  void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after,
+                 const EncodedRun* encoded = nullptr);
   /// Write the named statistics datasets of `cell` from `acc`.
   void write_cell_stats(int cell, const EnsembleAccumulator& acc);
   /// Leave SWMR mode and record the session end: `state` = "complete" | "interrupted" | "failed".

@@ -1,0 +1,75 @@
+#pragma once
+// A run's per-epoch histories encoded as the file stores them (results_chunks.cpp): built by the
+// campaign's parallel stage, so that the serial writer stage only stores finished chunks
+// (h5::write_chunk). Private to the montecarlo library.
+
+#include "navmc/montecarlo/h5.hpp"
+#include "navmc/montecarlo/results_schema.hpp"
+#include "navmc/run/run_record.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace navmc::mc {
+
+/// How one per-run history dataset ([R, E, ...], one run per chunk) stores a chunk: taken from
+/// the dataset in the file (h5::chunk_layout), never from the schema's widths, so that any state
+/// dimension a cell has is encoded as its datasets were created.
+struct ChunkPlan {
+  const char* name = nullptr;         ///< dataset (schema::ds)
+  schema::Element element{};          ///< in-memory element type of its rows
+  hsize_t rank = 0;                   ///< of the dataset
+  hsize_t epochs_per_chunk = 0;       ///< chunk length along the epoch axis
+  hsize_t row_elements = 0;           ///< elements of one epoch (product of the inner axes)
+  std::size_t element_size = 0;       ///< bytes
+  std::vector<unsigned char> fill;    ///< one element
+  bool shuffle = false;
+  int deflate = 0;
+  /// Whether a chunk layout can be encoded here: [1, epochs_per_chunk, inner axes whole],
+  /// little-endian on a little-endian host, no filters but shuffle + deflate.
+  static bool supported(const h5::ChunkLayout& l);
+  static ChunkPlan from(const char* name, schema::Element element, const h5::ChunkLayout& l);
+};
+
+/// The per-run history datasets a cell's plans cover (those of its datasets the encoder can
+/// build; the writer stores the rest through ordinary writes).
+struct CellChunkPlans {
+  std::vector<ChunkPlan> plans;
+  const ChunkPlan* find(const char* name) const;
+};
+
+/// One stored chunk of a run: its first epoch, the filter mask and the filtered bytes.
+struct EncodedChunk {
+  hsize_t epoch = 0;
+  std::uint32_t filter_mask = 0;
+  std::vector<unsigned char> bytes;
+};
+struct EncodedDataset {
+  const char* name = nullptr;
+  std::vector<EncodedChunk> chunks;
+};
+/// A run's histories, ready to store (empty `datasets` when the run has no records).
+struct EncodedRun {
+  int cell = -1;
+  std::vector<EncodedDataset> datasets;
+};
+
+/// Chunks of `n_rows` epochs of `rows` (row-major, in the plan's element type and size): each
+/// chunk full-size, the part past the last row at the fill value, then shuffled and deflated as
+/// HDF5's own pipeline does (a plain zlib stream at the dataset's level), so that the ordinary
+/// H5Dread decodes it. Thread-safe (no HDF5 calls).
+std::vector<EncodedChunk> encode_rows(const ChunkPlan& plan, const void* rows, hsize_t n_rows);
+
+/// Every planned history of `run` (those in `plans`, the innovation offsets excepted: they depend
+/// on the rows committed before the run); `showcase` whether the run is one of the first K.
+/// Thread-safe.
+EncodedRun encode_run_histories(const CellChunkPlans& plans, const RunResult& run, bool showcase);
+
+/// The rows of history `name` of `run` in its element type (row-major, `row_elements` per
+/// epoch): the one gathering used by both the encoder and the ordinary writes. `innovation_start`
+/// is the run's first row in `innovations` (for innovation_offset only).
+std::vector<unsigned char> history_rows(const char* name, const RunResult& run, hsize_t row_elements,
+                                        std::int64_t innovation_start = 0);
+
+}  // namespace navmc::mc

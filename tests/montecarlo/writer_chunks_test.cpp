@@ -1,0 +1,150 @@
+// The results writer stores each run's histories as chunks it builds and deflates itself, off
+// the serial writer stage (issue 15 §1). Checked against HDF5 itself, through the C API: every
+// stored chunk of every per-run history must be byte-for-byte the chunk HDF5's own pipeline
+// (fill, shuffle, deflate) makes from the values it decodes, so the file is the one ordinary
+// H5Dwrite calls would have written and every HDF5 reader decodes it.
+#include "navmc/montecarlo/campaign.hpp"
+#include "navmc/montecarlo/campaign_runner.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include "scratch_dir.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace navmc::mc {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kCi = std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns/ci-tiny.toml";
+
+Campaign ci_tiny() {
+  std::ifstream in(kCi);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_campaign_string(ss.str(), kCi, fs::path(kCi).parent_path().string());
+}
+
+std::vector<hsize_t> extent(hid_t set) {
+  const hid_t space = H5Dget_space(set);
+  hsize_t d4[H5S_MAX_RANK] = {};
+  const int rank = H5Sget_simple_extent_dims(space, d4, nullptr);
+  std::vector<hsize_t> d(d4, d4 + std::max(0, rank));
+  H5Sclose(space);
+  return d;
+}
+
+std::vector<unsigned char> raw_chunk(hid_t set, const std::vector<hsize_t>& offset, std::uint32_t* mask) {
+  hsize_t size = 0;
+  EXPECT_GE(H5Dget_chunk_storage_size(set, offset.data(), &size), 0);
+  std::vector<unsigned char> bytes(size);
+  EXPECT_GE(H5Dread_chunk(set, H5P_DEFAULT, offset.data(), mask, bytes.data()), 0);
+  return bytes;
+}
+
+// Every chunk of run `r` of `name` in `file` against the chunk HDF5 builds from the same run's
+// values in a dataset of the same type, creation properties and extent (one run) in `scratch`.
+// Returns the number of chunks compared.
+int compare_run_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const std::string& name, hsize_t r) {
+  const hid_t set = H5Dopen2(cell, name.c_str(), H5P_DEFAULT);
+  const hid_t type = H5Dget_type(set);
+  const hid_t dcpl = H5Dget_create_plist(set);
+  const std::vector<hsize_t> dims = extent(set);
+  hsize_t chunk[H5S_MAX_RANK] = {};
+  H5Pget_chunk(dcpl, H5S_MAX_RANK, chunk);
+  // The run's values as HDF5 decodes them (its whole epoch extent: fill past its records).
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = r;
+  count[0] = 1;
+  hsize_t n = 1;
+  for (hsize_t c : count) n *= c;
+  std::vector<unsigned char> values(n * H5Tget_size(type));
+  const hid_t fs_ = H5Dget_space(set);
+  H5Sselect_hyperslab(fs_, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  const hid_t ms = H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr);
+  EXPECT_GE(H5Dread(set, type, ms, fs_, H5P_DEFAULT, values.data()), 0);
+  // ... written by HDF5 into run 0 of a twin dataset.
+  std::vector<hsize_t> max = count;
+  max[1] = H5S_UNLIMITED;
+  const hid_t ss = H5Screate_simple(static_cast<int>(count.size()), count.data(), max.data());
+  const std::string twin = name + "_" + std::to_string(cell_index) + "_" + std::to_string(r);
+  const hid_t tset = H5Dcreate2(scratch, twin.c_str(), type, ss, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  EXPECT_GE(H5Dwrite(tset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+  H5Dflush(tset);
+  int compared = 0;
+  for (hsize_t e = 0; e < dims[1]; e += chunk[1]) {
+    std::vector<hsize_t> at(dims.size(), 0), at0(dims.size(), 0);
+    at[0] = r;
+    at[1] = at0[1] = e;
+    unsigned stored = 0;
+    if (H5Dget_chunk_info_by_coord(set, at.data(), &stored, nullptr, nullptr) < 0) continue;
+    hsize_t size = 0;
+    H5Dget_chunk_storage_size(set, at.data(), &size);
+    if (size == 0) continue;  // a diverged run stops early: its later chunks are unallocated
+    std::uint32_t mask_file = 0, mask_hdf5 = 0;
+    const std::vector<unsigned char> ours = raw_chunk(set, at, &mask_file);
+    const std::vector<unsigned char> theirs = raw_chunk(tset, at0, &mask_hdf5);
+    EXPECT_EQ(mask_file, mask_hdf5) << name << " run " << r << " epoch " << e;
+    EXPECT_EQ(ours, theirs) << name << " run " << r << " epoch " << e << ": " << ours.size() << " vs "
+                            << theirs.size() << " bytes";
+    ++compared;
+  }
+  H5Dclose(tset);
+  H5Sclose(ss);
+  H5Sclose(ms);
+  H5Sclose(fs_);
+  H5Pclose(dcpl);
+  H5Tclose(type);
+  H5Dclose(set);
+  return compared;
+}
+
+TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
+  test::TestDir dir("navmc_writer_chunks");
+  const Campaign c = ci_tiny();  // full store, full covariance, innovations, a showcase run
+  RunOptions o;
+  o.output_path = dir.file("tiny.h5");
+  o.threads = 2;
+  const CampaignOutcome out = run_campaign(c, o);
+  ASSERT_TRUE(out.complete);
+
+  const hid_t f = H5Fopen(o.output_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const std::string scratch_path = dir.file("twin.h5");
+  const hid_t scratch = H5Fcreate(scratch_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(scratch, 0);
+  const std::vector<std::string> histories = {
+      "error",       "sigma",         "covariance",       "nees",          "nees_block",
+      "nis",         "nis_dof",       "n_satellites",     "n_rejected",    "events",
+      "pos_error_ned", "vel_error_ned", "att_error_rpy_deg", "innovation_offset", "innovation_count",
+      "truth_states", "estimate_states"};
+  int compared = 0, datasets = 0;
+  for (std::size_t k = 0; k < c.cells.size(); ++k) {
+    const std::string group = "cells/cell_000" + std::to_string(k);
+    const hid_t cell = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
+    ASSERT_GE(cell, 0) << group;
+    for (const std::string& name : histories) {
+      ASSERT_GT(H5Lexists(cell, name.c_str(), H5P_DEFAULT), 0) << group << "/" << name;
+      ++datasets;
+      const hid_t set = H5Dopen2(cell, name.c_str(), H5P_DEFAULT);
+      const hsize_t runs = extent(set)[0];
+      H5Dclose(set);
+      for (hsize_t r = 0; r < runs; ++r) compared += compare_run_chunks(cell, k, scratch, name, r);
+    }
+    H5Gclose(cell);
+  }
+  H5Fclose(scratch);
+  H5Fclose(f);
+  // 4 cells x (15 histories x 4 runs + 2 showcase histories x 1 run), at least one chunk each.
+  EXPECT_EQ(datasets, 4 * 17);
+  EXPECT_GE(compared, 4 * (15 * 4 + 2));
+}
+
+}  // namespace
+}  // namespace navmc::mc
