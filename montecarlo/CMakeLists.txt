@@ -14,6 +14,7 @@ add_library(navmc_montecarlo STATIC
   src/results_layout.cpp
   src/results_run.cpp
   src/results_chunks.cpp
+  src/results_commit.cpp
   src/results_resume.cpp
   src/results_inputs.cpp
   src/results_file.cpp

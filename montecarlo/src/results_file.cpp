@@ -74,6 +74,10 @@ RunScalars run_scalars(const RunResult& run) {
 
 void ResultsWriter::Impl::open_cell(int index) {
   if (cell == index) return;
+  if (!pending.empty())
+    throw std::logic_error(fmt::format("results writer: cell {} left with {} runs not committed (statistics not "
+                                       "written)",
+                                       cell, pending.size()));
   close_cell();
   cell = index;
   group = h5::open_group(file, std::string(schema::kCellsGroup) + "/" + schema::cell_group_name(index));

@@ -112,10 +112,9 @@ void ResultsWriter::Impl::write_run_scalars(std::uint32_t r, const RunResult& ru
   const RunScalars sc = run_scalars(run);
   put_run(ds::kRunStatus, r, static_cast<std::int8_t>(run.status));
   {
-    const h5::Id t = h5::fixed_string_type(schema::kReasonBytes);
     char buf[schema::kReasonBytes] = {};
     std::memcpy(buf, run.reason.data(), std::min(run.reason.size(), schema::kReasonBytes));
-    h5::write(d(ds::kRunReason), t, {r}, {1}, buf);
+    stage(ds::kRunReason, h5::Type::kU8, true, r, buf, sizeof buf);
   }
   put_run(ds::kRunIndex, r, r);
   put_run(ds::kRunNStates, r, static_cast<std::int8_t>(run.n_states));
@@ -212,10 +211,10 @@ void ResultsWriter::Impl::write_whiteness(std::uint32_t r, const RunResult& run)
     qsum[m] = w.sq_sum;
     qcount[m] = w.sq_count;
   }
-  h5::write(d(ds::kRunWhitenessLagSum), {r, 0, 0}, {1, K, L}, lsum.data());
-  h5::write(d(ds::kRunWhitenessLagCount), {r, 0, 0}, {1, K, L}, lcount.data());
-  h5::write(d(ds::kRunWhitenessSqSum), {r, 0}, {1, K}, qsum.data());
-  h5::write(d(ds::kRunWhitenessSqCount), {r, 0}, {1, K}, qcount.data());
+  stage(ds::kRunWhitenessLagSum, h5::Type::kF64, false, r, lsum.data(), sizeof lsum);
+  stage(ds::kRunWhitenessLagCount, h5::Type::kI64, false, r, lcount.data(), sizeof lcount);
+  stage(ds::kRunWhitenessSqSum, h5::Type::kF64, false, r, qsum.data(), sizeof qsum);
+  stage(ds::kRunWhitenessSqCount, h5::Type::kI64, false, r, qcount.data(), sizeof qcount);
 }
 
 void ResultsWriter::Impl::commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc) {
@@ -225,20 +224,20 @@ void ResultsWriter::Impl::commit(std::uint32_t r, const RunResult& run, const En
     put_run(ds::kRunInnovationStart, r, innovation_end - count);
     put_run(ds::kRunInnovationCount, r, count);
   }
-  // Accumulator slot i % 2 holds the state after the cell's i-th owned run (run r; i = r for a
-  // file owning every run); the other slot keeps the state after the previous one intact, so a
-  // crash while this one is written never loses a consistent state.
-  const hsize_t slot = options.selection.ordinal(static_cast<std::uint64_t>(cell), r, campaign->runs) % 2;
-  const hsize_t rows = static_cast<hsize_t>(acc.epochs());
-  h5::write(d(ds::kAccumulator), {slot, 0, 0}, {1, rows, kAccWidth}, acc.raw().data());
-  put_run(ds::kAccumulatorLastRun, static_cast<std::uint32_t>(slot), static_cast<std::int64_t>(r));
-  h5::flush(file);
-  // ---- step 2: the commit flag ----
-  put_run(ds::kRunDone, r, static_cast<std::uint8_t>(1));
-  h5::flush(file);
+  const auto c = static_cast<std::uint64_t>(cell);
+  const std::uint64_t ordinal = options.selection.ordinal(c, r, campaign->runs);
+  const auto now = std::chrono::steady_clock::now();
+  if (pending.empty()) batch_start = now;
+  pending.push_back(r);
+  pending_ordinal.push_back(ordinal);
+  if (pending.size() >= kCommitRuns || now - batch_start >= kCommitInterval ||
+      ordinal + 1 == options.selection.owned_in_cell(c, campaign->runs))
+    commit_pending(acc);
+  before_last = acc;  // the state before the next run, for its commit point
 }
 
 void ResultsWriter::Impl::write_stats(const EnsembleAccumulator& acc) {
+  commit_pending(acc);
   const hsize_t E = epochs;
   const NamedStatistics st = named_statistics(acc, static_cast<std::size_t>(E));
   h5::write(d(ds::kCount), {0}, {E}, st.count.data());

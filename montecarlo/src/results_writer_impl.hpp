@@ -17,6 +17,12 @@
 
 namespace navmc::mc {
 
+/// Commit points: after this many runs of a cell, or this long after the first uncommitted one
+/// (whichever comes first), at the end of a cell and before statistics are written. A killed
+/// writer loses the runs since the last commit point (and those in flight).
+inline constexpr std::size_t kCommitRuns = 32;
+inline constexpr std::chrono::milliseconds kCommitInterval{2000};
+
 struct ResultsWriter::Impl {
   std::string path;
   const Campaign* campaign = nullptr;
@@ -42,6 +48,23 @@ struct ResultsWriter::Impl {
   /// Per cell, the histories the parallel stage encodes; fixed once the file is open (read by
   /// encode_run from any thread).
   std::vector<CellChunkPlans> plans;
+  // ---- the commit point (results_commit.cpp) ----
+  /// Rows of run-indexed datasets of the pending runs, in run order (written as one hyperslab
+  /// per contiguous range at the commit point instead of one write per value and run).
+  struct Staged {
+    h5::Type type = h5::Type::kF64;
+    bool reason = false;  // fixed-length string rows
+    std::size_t row_bytes = 0;
+    std::vector<std::uint32_t> runs;
+    std::vector<unsigned char> bytes;
+  };
+  std::map<std::string, Staged, std::less<>> staged;
+  /// Runs of the open cell whose data is written but whose run_done flag is not (in run order),
+  /// with their ordinals among the runs the file owns in the cell.
+  std::vector<std::uint32_t> pending;
+  std::vector<std::uint64_t> pending_ordinal;
+  EnsembleAccumulator before_last;  ///< the cell's accumulator before its last written run
+  std::chrono::steady_clock::time_point batch_start{};
 
   /// Whether a shard of a store = "summary" campaign: it keeps the per-run histories the
   /// statistics are computed from, so that merge can recompute stats/ in run order.
@@ -67,10 +90,12 @@ struct ResultsWriter::Impl {
   bool has(const char* name) const { return ds.count(name) != 0; }
   /// Grow every epoch-axis dataset of the open cell to `n` epochs.
   void grow_epochs(hsize_t n);
+  /// Stage one run's row of a run-indexed dataset ([R, ...]); stored at the next commit point.
   template <typename T>
   void put_run(const char* name, std::uint32_t run, T value) {
-    h5::write(d(name), {run}, {1}, &value);
+    stage(name, h5::type_of<T>(), false, run, &value, sizeof(T));
   }
+  void stage(const char* name, h5::Type type, bool reason, std::uint32_t run, const void* row, std::size_t bytes);
 
   // ---- free space (results_space.cpp) ----
   /// Upper bound of the bytes committing `run` to the open cell allocates (uncompressed chunks).
@@ -94,6 +119,16 @@ struct ResultsWriter::Impl {
   void write_innovations(std::uint32_t r, const RunResult& run);
   void write_whiteness(std::uint32_t r, const RunResult& run);
   void commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc);
+
+ public:
+  /// Store the staged rows, the accumulator slots and the run_done flags of the pending runs
+  /// (the commit protocol in results_file.hpp); `acc` is the accumulator after the last of them.
+  void commit_pending(const EnsembleAccumulator& acc);
+
+ private:
+  void write_staged();
+  void write_slot(std::uint64_t ordinal, std::uint32_t run, const EnsembleAccumulator& acc);
+  void write_flags(std::size_t count);
 };
 
 /// Free bytes (for an unprivileged user) on the file system of `path` (UINT64_MAX if unknown).

@@ -5,6 +5,7 @@
 // H5Dwrite calls would have written and every HDF5 reader decodes it.
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/campaign_runner.hpp"
+#include "navmc/montecarlo/results_file.hpp"
 
 #include <gtest/gtest.h>
 #include <hdf5.h>
@@ -144,6 +145,42 @@ TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
   // 4 cells x (15 histories x 4 runs + 2 showcase histories x 1 run), at least one chunk each.
   EXPECT_EQ(datasets, 4 * 17);
   EXPECT_GE(compared, 4 * (15 * 4 + 2));
+}
+
+// Runs are committed in groups (every 32 runs of a cell, 2 s, the end of a cell, a stop): with 40
+// runs per cell the commit points fall at different places for a straight run, an interrupted
+// one (stopped in the middle of the second cell's first group) and its resume, and the
+// accumulator slots must still end as a run-by-run commit leaves them, so the files are equal.
+TEST(WriterCommitPoints, InterruptedAndResumedEqualsStraight) {
+  test::TestDir dir("navmc_writer_commit");
+  std::ifstream in(kCi);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text.replace(text.find("runs = 4"), 8, "runs = 40");
+  const Campaign c = parse_campaign_string(text, kCi, fs::path(kCi).parent_path().string());
+  ASSERT_EQ(c.cells.size(), 4u);
+  RunOptions o;
+  o.output_path = dir.file("straight.h5");
+  o.threads = 2;
+  ASSERT_TRUE(run_campaign(c, o).complete);
+
+  RunOptions a = o;
+  a.output_path = dir.file("resumed.h5");
+  a.threads = 1;
+  a.stop_after_runs = 40 + 13;
+  const CampaignOutcome first = run_campaign(c, a);
+  ASSERT_FALSE(first.complete);
+  EXPECT_EQ(first.runs_done_now, 53u);  // a stop commits every run written
+  a.stop_after_runs = -1;
+  a.resume = true;
+  a.threads = 2;
+  const CampaignOutcome second = run_campaign(c, a);
+  ASSERT_TRUE(second.complete);
+  EXPECT_EQ(second.runs_done_before, 53u);
+  const auto da = digest_results_file(o.output_path), db = digest_results_file(a.output_path);
+  ASSERT_EQ(da.size(), db.size());
+  for (std::size_t i = 0; i < da.size(); ++i) EXPECT_EQ(da[i], db[i]) << da[i].first;
 }
 
 }  // namespace
