@@ -13,6 +13,9 @@
 #include "scratch_dir.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <utility>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -147,6 +150,22 @@ TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
   EXPECT_GE(compared, 4 * (15 * 4 + 2));
 }
 
+// h5stat -S: "Unaccounted space" (bytes that are neither metadata, raw data nor tracked free
+// space: what chunks rewritten in a new place leave behind) and "Total space"; nullopt without
+// h5stat.
+std::optional<std::pair<double, double>> dead_and_total_bytes(const std::string& path) {
+  FILE* p = ::popen(("h5stat -S '" + path + "' 2>/dev/null").c_str(), "r");
+  if (!p) return std::nullopt;
+  double dead = -1.0, total = -1.0;
+  char line[512];
+  while (std::fgets(line, sizeof line, p)) {
+    std::sscanf(line, " Unaccounted space: %lf", &dead);
+    std::sscanf(line, "Total space: %lf", &total);
+  }
+  if (::pclose(p) != 0 || dead < 0.0 || total <= 0.0) return std::nullopt;
+  return std::make_pair(dead, total);
+}
+
 // Runs are committed in groups (every 32 runs of a cell, 2 s, the end of a cell, a stop): with 40
 // runs per cell the commit points fall at different places for a straight run, an interrupted
 // one (stopped in the middle of the second cell's first group) and its resume, and the
@@ -164,6 +183,14 @@ TEST(WriterCommitPoints, InterruptedAndResumedEqualsStraight) {
   o.output_path = dir.file("straight.h5");
   o.threads = 2;
   ASSERT_TRUE(run_campaign(c, o).complete);
+  // No dead space: chunks are written once (the histories) or rewritten in place (the
+  // uncompressed run rows and accumulator); only the innovations' last chunk and HDF5's own
+  // metadata are rewritten elsewhere, at commit points. (Per-run flushes left 7 % here.)
+  if (const auto dt = dead_and_total_bytes(o.output_path)) {
+    EXPECT_LE(dt->first, 0.02 * dt->second) << dt->first << " dead bytes of " << dt->second;
+  } else {
+    ADD_FAILURE() << "h5stat (hdf5-tools) not found or failed: the dead-space check needs it";
+  }
 
   RunOptions a = o;
   a.output_path = dir.file("resumed.h5");
