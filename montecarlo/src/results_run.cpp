@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <string_view>
@@ -21,6 +23,10 @@ using schema::Shape;
 constexpr hsize_t kNx = state::kNx;
 constexpr hsize_t kBlocks = kNeesBlocks;
 constexpr hsize_t kNed = kNedComponents;
+
+// write_innovations hands InnovationRecord rows to HDF5 in the stored form (schema's offsets).
+static_assert(offsetof(schema::InnovationRecord, prn) == 0 && offsetof(schema::InnovationRecord, kind) == 2 &&
+              offsetof(schema::InnovationRecord, accepted) == 3 && offsetof(schema::InnovationRecord, normalized) == 4);
 
 // The per-run, per-epoch histories ([R, E, ...] and the showcase [K, E, W]).
 bool is_history(Shape s) {
@@ -191,7 +197,9 @@ void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& ru
                       static_cast<std::uint8_t>(s.accepted ? 1 : 0), s.normalized});
   const hsize_t m = rows.size();
   h5::grow(d(ds::kInnovations), 0, static_cast<hsize_t>(start) + m);
-  const h5::Id mem = schema::innovation_type(/*stored_form=*/false);
+  // InnovationRecord is laid out as stored: on a little-endian host the stored type describes
+  // it exactly and HDF5 copies the rows without its (slow) compound conversion.
+  const h5::Id mem = schema::innovation_type(/*stored_form=*/std::endian::native == std::endian::little);
   h5::write(d(ds::kInnovations), mem, {static_cast<hsize_t>(start)}, {m}, rows.data());
   innovation_end = start + static_cast<std::int64_t>(m);
 }
