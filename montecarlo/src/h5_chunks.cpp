@@ -69,32 +69,18 @@ void write_chunk(const Id& dataset, const std::vector<hsize_t>& offset, std::uin
   check(H5Dwrite_chunk(dataset.get(), H5P_DEFAULT, filter_mask, offset.data(), size, bytes), "write chunk");
 }
 
-hsize_t chunk_count(const Id& dataset) {
+bool read_chunk_at(const Id& dataset, const std::vector<hsize_t>& offset, StoredChunk& out) {
   QuietErrors q;
-  Id space = own(H5Dget_space(dataset.get()), "dataset space");
-  hsize_t n = 0;
-  check(H5Dget_num_chunks(dataset.get(), space.get(), &n), "count chunks");
-  return n;
-}
-
-StoredChunk read_chunk(const Id& dataset, hsize_t index, bool with_bytes, hsize_t* stored_size) {
-  QuietErrors q;
-  Id space = own(H5Dget_space(dataset.get()), "dataset space");
-  StoredChunk c;
-  c.offset.resize(extent_of(space.get()).size());
-  unsigned mask = 0;
-  haddr_t addr = 0;
+  // The size from H5Dget_chunk_storage_size: with HDF5 1.10.8, sizing the buffer from
+  // H5Dget_chunk_info_by_coord instead corrupted the heap merging ci-consistency's shards.
   hsize_t size = 0;
-  check(H5Dget_chunk_info(dataset.get(), space.get(), index, c.offset.data(), &mask, &addr, &size), "chunk info");
-  c.filter_mask = mask;
-  if (stored_size) *stored_size = size;
-  if (with_bytes) {
-    c.bytes.resize(static_cast<std::size_t>(size));
-    std::uint32_t m = 0;
-    check(H5Dread_chunk(dataset.get(), H5P_DEFAULT, c.offset.data(), &m, c.bytes.data()), "read chunk");
-    c.filter_mask = m;
-  }
-  return c;
+  if (H5Dget_chunk_storage_size(dataset.get(), offset.data(), &size) < 0 || size == 0) return false;
+  out.offset = offset;
+  out.bytes.resize(static_cast<std::size_t>(size));
+  std::uint32_t m = 0;
+  check(H5Dread_chunk(dataset.get(), H5P_DEFAULT, offset.data(), &m, out.bytes.data()), "read chunk");
+  out.filter_mask = m;
+  return true;
 }
 
 }  // namespace navmc::mc::h5

@@ -96,6 +96,14 @@ ChunkPlan ChunkPlan::from(const char* name, Element element, const h5::ChunkLayo
   return p;
 }
 
+bool ChunkPlan::matches(const h5::ChunkLayout& l) const {
+  if (!supported(l) || l.chunk.size() != rank || l.chunk[1] != epochs_per_chunk) return false;
+  hsize_t row = 1;
+  for (std::size_t a = 2; a < l.chunk.size(); ++a) row *= l.chunk[a];
+  return row == row_elements && l.element_size == element_size && l.fill == fill && l.shuffle == shuffle &&
+         l.deflate == deflate;
+}
+
 const ChunkPlan* CellChunkPlans::find(const char* name) const {
   for (const ChunkPlan& p : plans)
     if (std::string_view(p.name) == name) return &p;

@@ -30,6 +30,8 @@ struct ChunkPlan {
   /// little-endian on a little-endian host, no filters but shuffle + deflate.
   static bool supported(const h5::ChunkLayout& l);
   static ChunkPlan from(const char* name, schema::Element element, const h5::ChunkLayout& l);
+  /// Whether a dataset of layout `l` stores this plan's chunks byte for byte alike.
+  bool matches(const h5::ChunkLayout& l) const;
 };
 
 /// The per-run history datasets a cell's plans cover (those of its datasets the encoder can

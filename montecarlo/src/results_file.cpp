@@ -159,6 +159,13 @@ std::shared_ptr<const EncodedRun> ResultsWriter::encode_run(int cell, const RunR
   return std::make_shared<const EncodedRun>(impl_->encode_run(cell, run));
 }
 
+std::shared_ptr<const EncodedRun> ResultsWriter::copy_stored_chunks(int cell, const RunResult& run,
+                                                                     const h5::Id& source) const {
+  auto e = std::make_shared<EncodedRun>();
+  if (!impl_->copy_stored_chunks(cell, run, source, *e)) return nullptr;
+  return e;
+}
+
 void ResultsWriter::write_run(int cell, const RunResult& run, const EnsembleAccumulator& after,
                               const EncodedRun* encoded) {
   impl_->write_run(cell, run, after, encoded);

@@ -220,7 +220,10 @@ MergeOutcome merge_campaign_files(const MergeOptions& o) {
         if (schema::enters_statistics(static_cast<int>(run.status), run.large_error,
                                       campaign.output.exclude_large_error_runs))
           acc.add(run);
-        writer->write_run(cell.index, run, acc);
+        // The shard's stored chunks as they are (no decode + recompress); encoded anew only where
+        // a layout differs.
+        const auto stored = writer->copy_stored_chunks(cell.index, run, in[owner[r]]->cell_group());
+        writer->write_run(cell.index, run, acc, stored.get());
         ++out.runs;
         if (o.progress && std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(250)) {
           last_progress = std::chrono::steady_clock::now();

@@ -100,6 +100,35 @@ EncodedRun ResultsWriter::Impl::encode_run(int cell_index, const RunResult& run)
   return e;
 }
 
+bool ResultsWriter::Impl::copy_stored_chunks(int cell_index, const RunResult& run, const h5::Id& source,
+                                             EncodedRun& out) const {
+  out = {};
+  out.cell = cell_index;
+  if (run.records.empty()) return true;
+  const hsize_t n = run.records.size();
+  const bool covariance = run.covariances.size() == run.records.size();
+  for (const ChunkPlan& p : plans.at(static_cast<std::size_t>(cell_index)).plans) {
+    const std::string_view s(p.name);
+    if (s == ds::kInnovationOffset || (s == ds::kCovariance && !covariance) ||
+        ((s == ds::kTruthStates || s == ds::kEstimateStates) && run.run_index >= showcase_runs()))
+      continue;
+    if (!h5::exists(source, p.name)) return false;
+    const h5::Id set = h5::open_dataset(source, p.name);
+    if (!p.matches(h5::chunk_layout(set))) return false;
+    EncodedDataset e{p.name, {}};
+    std::vector<hsize_t> at(p.rank, 0);
+    at[0] = run.run_index;
+    for (hsize_t e0 = 0; e0 < n; e0 += p.epochs_per_chunk) {
+      at[1] = e0;
+      h5::StoredChunk c;
+      if (!h5::read_chunk_at(set, at, c)) return false;
+      e.chunks.push_back({e0, c.filter_mask, std::move(c.bytes)});
+    }
+    out.datasets.push_back(std::move(e));
+  }
+  return true;
+}
+
 void ResultsWriter::Impl::extend_epoch_axis(int cell_index, const RunResult& run, const EnsembleAccumulator& acc) {
   const hsize_t n = run.records.size();
   // The record times are those of the cell; a diverged run stops early (a prefix).

@@ -23,6 +23,8 @@ class RunReader {
   /// Open cell `index` (reads its record times and run_done flags).
   void open_cell(int index, std::uint32_t runs);
   bool done(std::uint32_t run) const { return done_[run] != 0; }
+  /// The open cell's group (merge copies stored chunks from it).
+  const h5::Id& cell_group() const { return group_; }
   /// Run `run` of the open cell (must be done). @throws std::runtime_error
   RunResult read(std::uint32_t run, std::uint64_t seed) const;
 

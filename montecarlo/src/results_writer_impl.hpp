@@ -108,6 +108,8 @@ struct ResultsWriter::Impl {
   void write_run(int cell_index, const RunResult& run, const EnsembleAccumulator& acc, const EncodedRun* encoded);
   /// Thread-safe (no HDF5 calls, `plans` only).
   EncodedRun encode_run(int cell_index, const RunResult& run) const;
+  /// ResultsWriter::copy_stored_chunks; false when a layout differs.
+  bool copy_stored_chunks(int cell_index, const RunResult& run, const h5::Id& source, EncodedRun& out) const;
   void write_stats(const EnsembleAccumulator& acc);
 
  private:

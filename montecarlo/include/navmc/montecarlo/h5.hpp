@@ -252,11 +252,8 @@ struct StoredChunk {
   std::uint32_t filter_mask = 0;
   std::vector<unsigned char> bytes;
 };
-/// Number of allocated chunks of a dataset.
-hsize_t chunk_count(const Id& dataset);
-/// Allocated chunk `index` (0 <= index < chunk_count, in HDF5's index order), with its bytes
-/// when `with_bytes` (else only offset, mask and bytes.size() via `stored_size`).
-StoredChunk read_chunk(const Id& dataset, hsize_t index, bool with_bytes, hsize_t* stored_size = nullptr);
+/// The stored chunk at `offset` (its first element), or false when it is not allocated.
+bool read_chunk_at(const Id& dataset, const std::vector<hsize_t>& offset, StoredChunk& out);
 
 // ---- raw contents (for digests) ----
 /// The stored bytes of an attribute or dataset in its own file type (no conversion), with the

@@ -124,6 +124,11 @@ class ResultsWriter {
   /// part of committing a run, done here so that it can run on any thread, concurrently with
   /// other encode_run calls and with the writer's other functions (it makes no HDF5 call).
   std::shared_ptr<const EncodedRun> encode_run(int cell, const RunResult& run) const;
+  /// The run's histories as another file of the same campaign and build stores them in cell
+  /// group `source` (a shard), copied chunk by chunk without decoding: what encode_run would
+  /// build, since both files deflate the same values the same way. Null where a dataset's chunk
+  /// layout differs from this file's (then write_run encodes).
+  std::shared_ptr<const EncodedRun> copy_stored_chunks(int cell, const RunResult& run, const h5::Id& source) const;
   /// Commit one run (data, then accumulator `after` that already includes it, then its flag).
   /// `encoded`: encode_run(cell, run), or null to encode here (the file is the same either way).
   void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after,
