@@ -10,11 +10,15 @@
 /// Crash safety: all groups, datasets and attributes are created first; then the same handle
 /// switches to SWMR-write mode (HDF5 >= 1.10, latest format), in which HDF5 orders its metadata
 /// writes so that the file on disk is always a valid HDF5 file, even if the process is killed.
-/// Each run is committed in two steps: (1) its data and the cell's accumulator (into the slot
-/// run_index % 2), flush; (2) run_done[run] = 1, flush. A run counts as complete only when its
-/// flag is set, and the flag reaches the disk only after the data, so a killed campaign loses at
-/// most the runs in flight. Resume clears the superblock's "open for writing" flags (as
-/// `h5clear -s` does) and continues from the flags.
+/// A run's data is stored when it arrives (its histories as chunks encode_run built off the
+/// serial stage); runs are committed in groups at commit points (results_commit.cpp: every
+/// kCommitRuns runs of a cell, kCommitInterval, the end of a cell, before statistics), in two
+/// steps: (1) the pending runs' rows and an accumulator slot (slot i % 2 holds the state after
+/// the cell's i-th owned run), flush; (2) their run_done flags, flush. A run counts as complete
+/// only when its flag is set, and the flag reaches the disk only after the data, so a killed
+/// campaign loses at most the runs since the last commit point and those in flight. Resume
+/// clears the superblock's "open for writing" flags (as `h5clear -s` does) and continues from
+/// the flags.
 
 #include "navmc/montecarlo/accumulator.hpp"
 #include "navmc/montecarlo/campaign.hpp"
