@@ -1,6 +1,5 @@
 #include "navmc/montecarlo/campaign_runner.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
-#include "results_chunks.hpp"
 
 #include "navmc/config/toml_table.hpp"
 #include "navmc/montecarlo/session_lock.hpp"
