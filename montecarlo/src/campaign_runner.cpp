@@ -25,6 +25,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+double cpu_seconds(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0.0) return "--";
   const long long t = std::llround(s);
@@ -40,6 +46,7 @@ struct Work {
   std::shared_ptr<const PreparedScenario> prepared;
   std::string prepare_error;
   RunResult result;
+  std::shared_ptr<const EncodedRun> encoded;  // its histories as stored, built beside the run
 };
 using WorkPtr = std::shared_ptr<Work>;
 
@@ -248,6 +255,11 @@ class RunSink {
       : campaign_(campaign), opt_(opt), writer_(writer), initial_(initial), out_(out), wall0_(wall0) {}
 
   void commit(const Work& w) {
+    const double cpu0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
+    commit_run(w);
+    out_.serial_cpu_time_s += cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - cpu0;
+  }
+  void commit_run(const Work& w) {
     if (w.cell != cell_) {
       if (cell_ >= 0) finish_cell(cell_);
       cell_ = w.cell;
@@ -262,7 +274,7 @@ class RunSink {
     tally_.add(r.status, r.large_error, r.reason, sc.final_horizontal_error, sc.final_time);
     if (r.status == RunStatus::kDiverged) ++diverged_;
     if (r.status == RunStatus::kFailed) ++failed_;
-    writer_.write_run(cell_, r, acc_);
+    writer_.write_run(cell_, r, acc_, w.encoded.get());
     ++out_.runs_done_now;
     if (opt_.selection.ordinal(static_cast<std::uint64_t>(cell_), w.run, campaign_.runs) + 1 ==
         opt_.selection.owned_in_cell(static_cast<std::uint64_t>(cell_), campaign_.runs)) {
@@ -384,6 +396,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   RunSource source(campaign, opt, initial);
   RunSink sink(campaign, opt, *writer, initial, out, wall0);
   tbb::task_arena arena(threads);
+  const double cpu0 = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
   try {
     arena.execute([&] {
       tbb::parallel_pipeline(
@@ -391,7 +404,12 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
           tbb::make_filter<void, WorkPtr>(tbb::filter_mode::serial_in_order,
                                           [&](tbb::flow_control& fc) { return source.next(fc); }) &
               tbb::make_filter<WorkPtr, WorkPtr>(tbb::filter_mode::parallel,
-                                                 [&](WorkPtr w) { return execute(campaign, std::move(w)); }) &
+                                                 [&](WorkPtr w) {
+                                                   w = execute(campaign, std::move(w));
+                                                   // Encoding and compression here, not in the serial sink.
+                                                   w->encoded = writer->encode_run(w->cell, w->result);
+                                                   return w;
+                                                 }) &
               tbb::make_filter<WorkPtr, void>(tbb::filter_mode::serial_in_order,
                                               [&](WorkPtr w) { sink.commit(*w); }));
     });
@@ -414,6 +432,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
     sink.end_progress();
     throw;
   }
+  out.cpu_time_s = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
   sink.show_progress(true);
   sink.end_progress();
 

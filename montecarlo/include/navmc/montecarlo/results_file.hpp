@@ -10,11 +10,15 @@
 /// Crash safety: all groups, datasets and attributes are created first; then the same handle
 /// switches to SWMR-write mode (HDF5 >= 1.10, latest format), in which HDF5 orders its metadata
 /// writes so that the file on disk is always a valid HDF5 file, even if the process is killed.
-/// Each run is committed in two steps: (1) its data and the cell's accumulator (into the slot
-/// run_index % 2), flush; (2) run_done[run] = 1, flush. A run counts as complete only when its
-/// flag is set, and the flag reaches the disk only after the data, so a killed campaign loses at
-/// most the runs in flight. Resume clears the superblock's "open for writing" flags (as
-/// `h5clear -s` does) and continues from the flags.
+/// A run's data is stored when it arrives (its histories as chunks encode_run built off the
+/// serial stage); runs are committed in groups at commit points (results_commit.cpp: every
+/// kCommitRuns runs of a cell, kCommitInterval, the end of a cell, before statistics), in two
+/// steps: (1) the pending runs' rows and an accumulator slot (slot i % 2 holds the state after
+/// the cell's i-th owned run), flush; (2) their run_done flags, flush. A run counts as complete
+/// only when its flag is set, and the flag reaches the disk only after the data, so a killed
+/// campaign loses at most the runs since the last commit point and those in flight. Resume
+/// clears the superblock's "open for writing" flags (as `h5clear -s` does) and continues from
+/// the flags.
 
 #include "navmc/montecarlo/accumulator.hpp"
 #include "navmc/montecarlo/campaign.hpp"
@@ -96,6 +100,9 @@ struct RunScalars {
 };
 RunScalars run_scalars(const RunResult& run);
 
+/// A run's histories in their stored chunks (results_chunks.hpp, private to the library).
+struct EncodedRun;
+
 class ResultsWriter {
  public:
   /// Create `path` (truncating) with the whole layout for `campaign`, then switch the same handle
@@ -117,8 +124,19 @@ class ResultsWriter {
   /// Whether the output's file system has room for committing `run` to `cell` (an upper bound
   /// of what it allocates). @throws NoSpaceError naming the file and the sizes
   void check_space(int cell, const RunResult& run);
+  /// The run's histories encoded as stored (chunk buffers, shuffled and deflated): the expensive
+  /// part of committing a run, done here so that it can run on any thread, concurrently with
+  /// other encode_run calls and with the writer's other functions (it makes no HDF5 call).
+  std::shared_ptr<const EncodedRun> encode_run(int cell, const RunResult& run) const;
+  /// The run's histories as another file of the same campaign and build stores them in cell
+  /// group `source` (a shard), copied chunk by chunk without decoding: what encode_run would
+  /// build, since both files deflate the same values the same way. Null where a dataset's chunk
+  /// layout differs from this file's (then write_run encodes).
+  std::shared_ptr<const EncodedRun> copy_stored_chunks(int cell, const RunResult& run, const h5::Id& source) const;
   /// Commit one run (data, then accumulator `after` that already includes it, then its flag).
-  void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after);
+  /// `encoded`: encode_run(cell, run), or null to encode here (the file is the same either way).
+  void write_run(int cell, const RunResult& run, const EnsembleAccumulator& after,
+                 const EncodedRun* encoded = nullptr);
   /// Write the named statistics datasets of `cell` from `acc`.
   void write_cell_stats(int cell, const EnsembleAccumulator& acc);
   /// Leave SWMR mode and record the session end: `state` = "complete" | "interrupted" | "failed".
