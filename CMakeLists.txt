@@ -23,6 +23,20 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(toml11 CONFIG REQUIRED)
 find_package(Random123 REQUIRED)
 
+# MPI campaigns (`mpirun -n P navmc run ...`): only montecarlo's navmc_montecarlo_mpi and the app
+# see MPI; the core and analysis libraries and the installed package never do.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  option(NAVMC_MPI "Build MPI campaigns (mpirun -n P navmc run)" ON)
+else()
+  option(NAVMC_MPI "Build MPI campaigns (mpirun -n P navmc run)" OFF)
+  message(STATUS "navmc: MPI (C++) not found: NAVMC_MPI is OFF (install libopenmpi-dev openmpi-bin for MPI campaigns)")
+endif()
+if(NAVMC_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "NAVMC_MPI=ON but no MPI C++ library was found (Debian: libopenmpi-dev openmpi-bin)")
+endif()
+message(STATUS "navmc: NAVMC_MPI=${NAVMC_MPI}")
+
 # navmc's own build settings (C++ warnings, -Werror, -march=native, sanitizers) live on this
 # interface target. Every navmc target links it PRIVATE (libraries through $<BUILD_INTERFACE:>),
 # so neither the build-tree targets nor the installed package pass them on: a consumer's build

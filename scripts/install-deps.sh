@@ -9,6 +9,7 @@ packages=(
   libbenchmark-dev libgtest-dev libgmock-dev
   librandom123-dev libgeographiclib-dev libcli11-dev libtoml11-dev libfmt-dev libboost-math-dev
   nlohmann-json3-dev
+  libopenmpi-dev openmpi-bin
   python3 python3-h5py python3-numpy python3-matplotlib
   rtklib
 )
