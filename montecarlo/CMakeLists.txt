@@ -26,7 +26,8 @@ add_library(navmc_montecarlo STATIC
   src/size_estimate.cpp
   src/campaign_runner.cpp
   src/matched_model.cpp
-  src/lincov_output.cpp)
+  src/lincov_output.cpp
+  src/run_result_codec.cpp)
 target_include_directories(navmc_montecarlo PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
 target_link_libraries(navmc_montecarlo PUBLIC navmc::core TBB::tbb PRIVATE $<BUILD_INTERFACE:navmc_options>)
 if(TARGET HDF5::HDF5)
@@ -35,4 +36,16 @@ else()
   target_include_directories(navmc_montecarlo SYSTEM PUBLIC ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(navmc_montecarlo PUBLIC ${HDF5_C_LIBRARIES})
   target_compile_definitions(navmc_montecarlo PUBLIC ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
+endif()
+
+# MPI campaigns (NAVMC_MPI): a separate library, so that navmc_montecarlo and the installed
+# package never depend on MPI; only the navmc program links it.
+if(NAVMC_MPI)
+  add_library(navmc_montecarlo_mpi STATIC
+    src/mpi_campaign.cpp
+    src/mpi_coordinator.cpp
+    src/mpi_worker.cpp
+    src/mpi_ticket_pool.cpp)
+  target_link_libraries(navmc_montecarlo_mpi PUBLIC navmc_montecarlo MPI::MPI_CXX PRIVATE navmc_options)
+  target_compile_definitions(navmc_montecarlo_mpi PUBLIC NAVMC_HAVE_MPI=1)
 endif()

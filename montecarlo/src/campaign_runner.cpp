@@ -175,7 +175,8 @@ class RunSource {
       : campaign_(campaign), opt_(opt), initial_(initial),
         run_(campaign.cells.empty() ? 0 : initial[0].next_run) {}
 
-  WorkPtr next(tbb::flow_control& fc) {
+  /// nullptr when every owned run is issued or a stop was requested.
+  WorkPtr next() {
     const std::size_t n_cells = campaign_.cells.size();
     for (;;) {
       while (run_ < campaign_.runs && !opt_.selection.owns(cell_, run_, campaign_.runs)) ++run_;
@@ -187,7 +188,6 @@ class RunSource {
     if (cell_ >= n_cells || stop_requested) {
       stopped_ = stopped_ || (cell_ < n_cells);
       prepared_.reset();
-      fc.stop();
       return nullptr;
     }
     if (prepared_cell_ != static_cast<int>(cell_)) prepare(cell_);
@@ -228,15 +228,7 @@ class RunSource {
 
 // Pipeline stage 2 (parallel): one run; the run index is its only per-run input.
 WorkPtr execute(const Campaign& campaign, WorkPtr w) {
-  if (w->prepared) {
-    w->result = run_single(*w->prepared, w->run);
-  } else {
-    w->result.seed = campaign.seed;
-    w->result.run_index = w->run;
-    w->result.status = RunStatus::kFailed;
-    w->result.reason = w->prepare_error;
-  }
-  w->prepared.reset();
+  w->result = compute_run(campaign, RunTicket{w->cell, w->run, std::move(w->prepared), w->prepare_error});
   return w;
 }
 
@@ -338,7 +330,35 @@ class RunSink {
   bool estimate_shown_ = false;
 };
 
+// Stage 2 elsewhere (a RunDistributor): tickets out of stage 1, results into stage 3.
+bool distribute(RunDistributor& d, int threads, RunSource& source, RunSink& sink) {
+  return d.distribute(
+      threads,
+      [&]() -> std::optional<RunTicket> {
+        WorkPtr w = source.next();
+        if (!w) return std::nullopt;
+        return RunTicket{w->cell, w->run, std::move(w->prepared), std::move(w->prepare_error)};
+      },
+      [&](RunTicket& t, RunResult&& r) {
+        Work w;
+        w.cell = t.cell;
+        w.run = t.run;
+        w.result = std::move(r);
+        sink.commit(w);
+      });
+}
+
 }  // namespace
+
+RunResult compute_run(const Campaign& campaign, const RunTicket& t) {
+  if (t.prepared) return run_single(*t.prepared, t.run);
+  RunResult r;
+  r.seed = campaign.seed;
+  r.run_index = t.run;
+  r.status = RunStatus::kFailed;
+  r.reason = t.prepare_error;
+  return r;
+}
 
 CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   check_output_path(opt);
@@ -384,12 +404,18 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   RunSource source(campaign, opt, initial);
   RunSink sink(campaign, opt, *writer, initial, out, wall0);
   tbb::task_arena arena(threads);
+  bool distributor_stopped = false;
   try {
-    arena.execute([&] {
+    if (opt.distributor) distributor_stopped = distribute(*opt.distributor, threads, source, sink);
+    else arena.execute([&] {
       tbb::parallel_pipeline(
           static_cast<std::size_t>(2 * threads),
           tbb::make_filter<void, WorkPtr>(tbb::filter_mode::serial_in_order,
-                                          [&](tbb::flow_control& fc) { return source.next(fc); }) &
+                                          [&](tbb::flow_control& fc) {
+                                            WorkPtr w = source.next();
+                                            if (!w) fc.stop();
+                                            return w;
+                                          }) &
               tbb::make_filter<WorkPtr, WorkPtr>(tbb::filter_mode::parallel,
                                                  [&](WorkPtr w) { return execute(campaign, std::move(w)); }) &
               tbb::make_filter<WorkPtr, void>(tbb::filter_mode::serial_in_order,
@@ -419,7 +445,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
 
   const std::uint64_t done = out.runs_done_before + out.runs_done_now;
   out.complete = done == out.runs_total;
-  out.interrupted = !out.complete && source.stopped();
+  out.interrupted = !out.complete && (source.stopped() || distributor_stopped);
   writer->close(out.complete ? "complete" : "interrupted", utc_now_iso8601(), done);
   out.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return out;

@@ -14,3 +14,16 @@ add_navmc_test(NAME montecarlo_cluster_cli_test SOURCES cluster_cli_test.cpp LIB
 target_compile_definitions(montecarlo_cluster_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
 add_dependencies(montecarlo_cluster_cli_test navmc)
 add_navmc_test(NAME montecarlo_matched_model_test SOURCES matched_model_test.cpp LIBS navmc_montecarlo)
+# RunResult messages of MPI campaigns (run_result_codec): bitwise round trip (< 1 s).
+add_navmc_test(NAME montecarlo_run_result_codec_test SOURCES run_result_codec_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
+# `mpirun -n 2 navmc run` equals the single-process file; a killed rank + --resume; --shard
+# refused (~10 s). Built always; its tests skip, saying why, without NAVMC_MPI or mpirun.
+add_navmc_test(NAME montecarlo_mpi_cli_test SOURCES mpi_cli_test.cpp LIBS navmc_montecarlo LABELS cli mpi TIMEOUT 120)
+if(NAVMC_MPI AND MPIEXEC_EXECUTABLE)
+  set(_navmc_mpiexec "${MPIEXEC_EXECUTABLE}")
+else()
+  set(_navmc_mpiexec "")
+endif()
+target_compile_definitions(montecarlo_mpi_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>"
+  NAVMC_MPIEXEC="${_navmc_mpiexec}" NAVMC_MPI_BUILT=$<BOOL:${NAVMC_MPI}>)
+add_dependencies(montecarlo_mpi_cli_test navmc)

@@ -11,20 +11,51 @@
 ///   3. serial_in_order: Welford accumulators, HDF5 commit, progress line.
 /// Because stage 3 sees runs in input order, the completed runs are always a prefix of the
 /// sequence and the file is bitwise identical whatever the thread count, and across a resume.
+/// A RunDistributor (RunOptions::distributor; the MPI campaign, mpi_campaign.hpp) replaces stage 2
+/// only: it may compute runs anywhere but hands them to stage 3 in the order stage 1 issued them.
 
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/size_estimate.hpp"
 #include "navmc/montecarlo/results_file.hpp"
 
+#include "navmc/run/single_run.hpp"
+
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace navmc::mc {
+
+/// One run the commit stage expects, issued in commit order (cell-major, then run index).
+struct RunTicket {
+  int cell = 0;
+  std::uint32_t run = 0;
+  /// The cell's scenario, shared by its runs; null when preparing it failed (`prepare_error`).
+  std::shared_ptr<const PreparedScenario> prepared;
+  std::string prepare_error;
+};
+
+/// Compute one run here (thread-safe): run_single, or a failed result naming the prepare error.
+RunResult compute_run(const Campaign& campaign, const RunTicket& ticket);
+
+/// Who computes the runs of run_campaign when it is not this process's TBB pipeline.
+class RunDistributor {
+ public:
+  virtual ~RunDistributor() = default;
+  /// Compute every ticket `next` issues and pass each result to `commit`, in the order `next`
+  /// issued them; `commit` writes the file, so a ticket handed out but never committed is simply
+  /// not in it (a later --resume computes it). Call both from one thread. `next` returns nullopt
+  /// once every run is issued or a stop was requested; `commit` may throw (NoSpaceError): stop
+  /// and rethrow. `threads`: this process's compute threads.
+  /// @return true when it stopped before `next` ran dry (a stop request seen by another process)
+  virtual bool distribute(int threads, const std::function<std::optional<RunTicket>()>& next,
+                          const std::function<void(RunTicket&, RunResult&&)>& commit) = 0;
+};
 
 struct RunOptions {
   std::string output_path;
@@ -50,6 +81,8 @@ struct RunOptions {
   /// Free bytes of the file system holding directory `dir` (default: std::filesystem::space's
   /// `available`); injectable so a test can fake a full disk.
   std::function<std::uint64_t(const std::string& dir)> free_space;
+  /// Who computes the runs (nullptr: this process's TBB pipeline). Not owned.
+  RunDistributor* distributor = nullptr;
 };
 
 struct CellSummary {
