@@ -1,5 +1,5 @@
 // MPI campaigns with the built navmc under mpirun (issue 15 §3): a 2-rank run equals the
-// single-process file bitwise (timing/host fields aside); a rank killed mid-campaign keeps what
+// single-process file and the 3-shard merge bitwise (timing/host fields aside); a rank killed mid-campaign keeps what
 // was committed and `--resume` (without MPI) completes the file bitwise-identically; --shard
 // with several ranks is refused with a message and no output. Skipped, saying why, when navmc
 // was built without MPI (NAVMC_MPI=OFF) or no mpirun was found.
@@ -76,6 +76,13 @@ TEST_F(MpiCli, TwoRanksEqualTheSingleProcessFileBitwise) {
                     " 2> " + log("mpi.err"));
   ASSERT_EQ(rc, 0) << read_text(log("mpi.out")) << read_text(log("mpi.err"));
   EXPECT_EQ(digest_results_file(single()), digest_results_file(mpi));
+  // ... and the merge of 3 shards (the documented shell example).
+  const std::string merged = out("merged.h5");
+  ASSERT_EQ(sh("NAVMC=" + kExe + " bash " + kSource + "/montecarlo/cluster/run-shards.sh " + campaign_ + " " + merged +
+               " 3 1 > " + log("shards.log") + " 2>&1"),
+            0)
+      << read_text(log("shards.log"));
+  EXPECT_EQ(digest_results_file(merged), digest_results_file(mpi));
   // One summary and one header, from rank 0 only.
   const std::string summary = read_text(log("mpi.out")), header = read_text(log("mpi.err"));
   EXPECT_NE(summary.find("24 runs of 24 complete"), std::string::npos) << summary;
