@@ -179,7 +179,7 @@ bool Coordinator::distribute(int threads, const std::function<std::optional<RunT
         commit_ready();
         break;
       }
-      if (!busy) std::this_thread::sleep_for(std::chrono::microseconds(500));
+      if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   } catch (...) {
     // Commit failed (e.g. a full disk) or a transport error: stop every rank, then report.
@@ -200,7 +200,7 @@ void Coordinator::release_workers() {
   while (!workers_done()) {
     Message m;
     if (!poll(MPI_ANY_SOURCE, m)) {
-      std::this_thread::sleep_for(std::chrono::microseconds(500));
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
       continue;
     }
     if (m.tag == kResult) continue;  // too late to commit: after the stop, or after a failure

@@ -14,11 +14,14 @@
 //   0 -> worker  kBye      (empty) the last message: the worker may finalize
 #include <mpi.h>
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
+#include <deque>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
 
 namespace navmc::mc::mpi_detail {
 
@@ -31,6 +34,42 @@ inline void check(int rc, const char* what) {
 inline void send(int dest, Tag tag, std::string_view bytes) {
   check(MPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD), "MPI_Send");
 }
+
+/// Sends in flight without blocking the caller: Open MPI spins in a blocking MPI_Send of a large
+/// (rendezvous) message until the receiver takes it, which would steal the core from the rank's
+/// compute threads while rank 0 is busy committing. Per destination, MPI matches them in order.
+class SendQueue {
+ public:
+  ~SendQueue() { drain(); }
+  void post(int dest, Tag tag, std::string bytes) {
+    Pending& p = pending_.emplace_back();  // deque: the buffers never move while in flight
+    p.bytes = std::move(bytes);
+    check(MPI_Isend(p.bytes.data(), static_cast<int>(p.bytes.size()), MPI_BYTE, dest, tag, MPI_COMM_WORLD,
+                    &p.request),
+          "MPI_Isend");
+  }
+  /// Retire the sends that completed; true if none is left.
+  bool progress() {
+    while (!pending_.empty()) {
+      int done = 0;
+      check(MPI_Test(&pending_.front().request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+      if (!done) return false;
+      pending_.pop_front();
+    }
+    return true;
+  }
+  /// Until every send completed (polling, so as not to spin).
+  void drain() {
+    while (!progress()) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+
+ private:
+  struct Pending {
+    std::string bytes;
+    MPI_Request request = MPI_REQUEST_NULL;
+  };
+  std::deque<Pending> pending_;
+};
 
 struct Message {
   int source = -1;

@@ -20,7 +20,7 @@ void run_worker(const Campaign& campaign, const RunOptions& options, const MpiCa
   TicketPool pool(campaign, threads);
   bool requested = false, no_more = false, stopped = false, own_signal = false;
   long long sent = 0;
-  std::string msg;
+  SendQueue results;
   for (;;) {
     bool busy = false;
     if (!stopped && options.stop && options.stop->load(std::memory_order_relaxed)) {
@@ -41,7 +41,10 @@ void run_worker(const Campaign& campaign, const RunOptions& options, const MpiCa
         const auto n = f.get<std::uint32_t>();
         if (n == 0) {
           // The hook must kill the rank before the campaign ends, however few runs it got.
-          if (mpi.die_after_results >= 0) std::raise(SIGKILL);
+          if (mpi.die_after_results >= 0) {
+            results.drain();
+            std::raise(SIGKILL);
+          }
           no_more = true;
           pool.close();
           continue;
@@ -63,19 +66,24 @@ void run_worker(const Campaign& campaign, const RunOptions& options, const MpiCa
     }
     // finished() first: once true, the results taken below are the pool's last.
     const bool finished = pool.finished();
+    results.progress();
     for (PoolResult& r : pool.take_results()) {
-      msg.clear();
+      std::string msg;
       append(msg, r.block);
       append(msg, r.index);
       encode_run_result(r.result, msg);
-      send(0, kResult, msg);
+      results.post(0, kResult, std::move(msg));
       busy = true;
-      if (mpi.die_after_results >= 0 && ++sent >= mpi.die_after_results) std::raise(SIGKILL);
+      if (mpi.die_after_results >= 0 && ++sent >= mpi.die_after_results) {
+        results.drain();  // "sent" means rank 0 has it
+        std::raise(SIGKILL);
+      }
     }
     if (finished) break;
-    if (!busy) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    if (!busy) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  msg.clear();
+  results.drain();
+  std::string msg;
   append(msg, static_cast<std::uint8_t>(own_signal ? 1 : 0));
   send(0, kDone, msg);
   wait_for_bye();
