@@ -17,7 +17,7 @@ add_navmc_test(NAME montecarlo_matched_model_test SOURCES matched_model_test.cpp
 # RunResult messages of MPI campaigns (run_result_codec): bitwise round trip (< 1 s).
 add_navmc_test(NAME montecarlo_run_result_codec_test SOURCES run_result_codec_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 # `mpirun -n 2 navmc run` equals the single-process file; a killed rank + --resume; --shard
-# refused (~10 s). Built always; its tests skip, saying why, without NAVMC_MPI or mpirun.
+# refused; ranks reading different campaigns refused (~14 s). Built always; its tests skip, saying why, without NAVMC_MPI or mpirun.
 add_navmc_test(NAME montecarlo_mpi_cli_test SOURCES mpi_cli_test.cpp LIBS navmc_montecarlo LABELS cli mpi TIMEOUT 120)
 if(NAVMC_MPI AND MPIEXEC_EXECUTABLE)
   set(_navmc_mpiexec "${MPIEXEC_EXECUTABLE}")

@@ -1,8 +1,9 @@
 // MPI campaigns with the built navmc under mpirun (issue 15 §3): a 2-rank run equals the
-// single-process file and the 3-shard merge bitwise (timing/host fields aside); a rank killed mid-campaign keeps what
-// was committed and `--resume` (without MPI) completes the file bitwise-identically; --shard
-// with several ranks is refused with a message and no output. Skipped, saying why, when navmc
-// was built without MPI (NAVMC_MPI=OFF) or no mpirun was found.
+// single-process file and the 3-shard merge bitwise (timing/host fields aside); a rank killed
+// mid-campaign keeps what was committed and `--resume` (without MPI) completes the file
+// bitwise-identically; --shard with several ranks, and ranks that read different campaigns, are
+// refused with a message and no output. Skipped, saying why, when navmc was built without MPI
+// (NAVMC_MPI=OFF) or no mpirun was found.
 #include "navmc/montecarlo/results_file.hpp"
 
 #include <gtest/gtest.h>
@@ -117,6 +118,24 @@ TEST_F(MpiCli, AShardWithSeveralRanksIsRefused) {
   const std::string err = read_text(log("shard.err"));
   EXPECT_NE(err.find("--shard 1/2 with 2 MPI ranks"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(mpi));
+}
+
+// Each rank reads the campaign itself: a rank that sees another campaign text (here: another file
+// of the same name, through its own working directory) must stop the job before any work.
+TEST_F(MpiCli, RanksThatReadDifferentCampaignsAreRefused) {
+  for (int r = 0; r < 2; ++r) {
+    fs::create_directories(dir_.file("rank" + std::to_string(r)));
+    std::string text = read_text(campaign_);
+    if (r == 1) text = "# rank 1's copy differs in this comment only\n" + text;
+    std::ofstream(dir_.file("rank" + std::to_string(r) + "/c.toml")) << text;
+  }
+  const int rc = sh(mpirun(2) + "sh -c 'cd " + dir_.file("rank") + "$OMPI_COMM_WORLD_RANK && exec " + kExe +
+                    " run c.toml -q -o out.h5' > /dev/null 2> " + log("mismatch.err"));
+  EXPECT_EQ(rc, 2);
+  const std::string err = read_text(log("mismatch.err"));
+  EXPECT_NE(err.find("MPI rank 1 read another campaign text"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_.file("rank0/out.h5")));
+  EXPECT_FALSE(fs::exists(dir_.file("rank1/out.h5")));
 }
 
 }  // namespace
