@@ -27,3 +27,9 @@ endif()
 target_compile_definitions(montecarlo_mpi_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>"
   NAVMC_MPIEXEC="${_navmc_mpiexec}" NAVMC_MPI_BUILT=$<BOOL:${NAVMC_MPI}>)
 add_dependencies(montecarlo_mpi_cli_test navmc)
+# Its refusal cases as a second ctest entry, so each entry stays under ~10 s and both can run at once.
+set_tests_properties(montecarlo_mpi_cli_test PROPERTIES
+  ENVIRONMENT "NAVMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};GTEST_FILTER=-*Refused")
+add_test(NAME montecarlo_mpi_refusal_test COMMAND montecarlo_mpi_cli_test --gtest_filter=*Refused)
+set_tests_properties(montecarlo_mpi_refusal_test PROPERTIES LABELS "cli;mpi" TIMEOUT 60
+  ENVIRONMENT "NAVMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

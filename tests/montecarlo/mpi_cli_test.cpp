@@ -23,6 +23,9 @@ namespace navmc::mc {
 namespace {
 
 namespace fs = std::filesystem;
+std::filesystem::path reference_dir() { return test::scratch_dir("navmc_mpi_cli_ref"); }
+[[maybe_unused]] ::testing::Environment* const kCleanup =
+    ::testing::AddGlobalTestEnvironment(new test::RemoveScratchDir(&reference_dir));
 const std::string kExe = NAVMC_EXE;
 const std::string kMpirun = NAVMC_MPIEXEC;
 const std::string kSource = NAVMC_SOURCE_DIR;
@@ -54,13 +57,15 @@ class MpiCli : public ::testing::Test {
     std::string text = read_text(kSource + "/montecarlo/campaigns/ci-tiny.toml");
     const std::size_t at = text.find("runs = 4");
     ASSERT_NE(at, std::string::npos);
-    campaign_ = dir_.file("ci-tiny.toml");
+    // One copy for the program: the file records the campaign's path, and the reference is shared.
+    campaign_ = (reference_dir() / "ci-tiny.toml").string();
     std::ofstream(campaign_) << text.substr(0, at) << "runs = 6" << text.substr(at + 8);
   }
   std::string out(const std::string& name) const { return dir_.file(name); }
   std::string log(const std::string& name) const { return dir_.file(name); }
+  // The single-process reference, made once for the program.
   std::string single() {
-    const std::string f = out("single.h5");
+    const std::string f = (reference_dir() / "single.h5").string();
     if (!fs::exists(f)) {
       EXPECT_EQ(sh(kExe + " run " + campaign_ + " --threads 1 -q -o " + f + " > /dev/null"), 0);
     }
