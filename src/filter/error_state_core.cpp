@@ -54,6 +54,10 @@ ErrorStateCore<Nx>::ErrorStateCore(const FilterConfig& cfg, const EarthModel& ea
                                    const ClockState& clock0, const Cov& P0)
     : cfg_(cfg), earth_(&earth), nav_(nav0), biases_(biases0), P_(P0), P_time_(nav0.t) {
   if (auto msg = cfg_.validate()) throw std::invalid_argument("FilterConfig: " + *msg);
+  if (cfg_.has_augmented_states()) {
+    throw std::invalid_argument("FilterConfig: optional states (scale factors) need the augmented "
+                                "filter (AugmentedTcEkf), not the 15/17-state one");
+  }
   if (!P0.allFinite() || !P0.isApprox(P0.transpose(), 1e-12) ||
       P0.llt().info() != Eigen::Success) {
     throw std::invalid_argument("P0 must be finite, symmetric and positive definite");

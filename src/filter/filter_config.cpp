@@ -22,6 +22,13 @@ std::optional<std::string> validate_bias(const BiasProcess& b, const std::string
   return std::nullopt;
 }
 
+std::optional<std::string> validate_scale_factor(const ScaleFactorStates& sf, const std::string& name) {
+  if (!sf.estimated) return std::nullopt;
+  if (auto m = validate_bias(sf.process, name, "-")) return m;
+  if (!finite_pos(sf.initial_sigma)) return name + ".initial_sigma must be finite and > 0 (-)";
+  return std::nullopt;
+}
+
 }  // namespace
 
 double BiasProcess::driving_psd() const {
@@ -65,6 +72,8 @@ std::optional<std::string> FilterConfig::validate() const {
     return "gate_probability must be in [0, 1) (-; 0 = gating off)";
   }
   if (covariance_interval_steps < 1) return "covariance_interval_steps must be >= 1 (IMU steps)";
+  if (auto m = validate_scale_factor(accel_scale_factor, "accel_scale_factor")) return m;
+  if (auto m = validate_scale_factor(gyro_scale_factor, "gyro_scale_factor")) return m;
   return std::nullopt;
 }
 

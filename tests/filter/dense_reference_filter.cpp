@@ -75,6 +75,46 @@ Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg) {
   return cfg.process_noise_scale * Eigen::MatrixXd(q.asDiagonal());
 }
 
+int dense_state_count(const FilterConfig& cfg) {
+  return kN + (cfg.accel_scale_factor.estimated ? 3 : 0) + (cfg.gyro_scale_factor.estimated ? 3 : 0);
+}
+
+Eigen::MatrixXd dense_augmented_dynamics(const FilterConfig& cfg, const EarthModel& earth,
+                                         const Eigen::Vector3d& r, const Eigen::Matrix3d& C,
+                                         const Eigen::Vector3d& f_b, const Eigen::Vector3d& omega_b,
+                                         bool numeric_gravity_gradient) {
+  const int n = dense_state_count(cfg);
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(n, n);
+  F.topLeftCorner(kN, kN) = dense_error_dynamics(cfg, earth, r, C, C * f_b, numeric_gravity_gradient);
+  int next = kN;
+  auto beta = [](const BiasProcess& p) { return p.model == BiasModel::kGaussMarkov ? 1.0 / p.tau : 0.0; };
+  if (cfg.accel_scale_factor.estimated) {
+    // f_hat - f = -diag(f) ds_a - dba, resolved in e like the bias column.
+    F.block(3, next, 3, 3) = -C * f_b.asDiagonal();
+    F.block(next, next, 3, 3) = -beta(cfg.accel_scale_factor.process) * Eigen::Matrix3d::Identity();
+    next += 3;
+  }
+  if (cfg.gyro_scale_factor.estimated) {
+    F.block(6, next, 3, 3) = C * omega_b.asDiagonal();
+    F.block(next, next, 3, 3) = -beta(cfg.gyro_scale_factor.process) * Eigen::Matrix3d::Identity();
+  }
+  return F;
+}
+
+Eigen::MatrixXd dense_augmented_process_noise(const FilterConfig& cfg) {
+  const int n = dense_state_count(cfg);
+  Eigen::MatrixXd Qc = Eigen::MatrixXd::Zero(n, n);
+  Qc.topLeftCorner(kN, kN) = dense_process_noise(cfg);
+  int next = kN;
+  for (const ScaleFactorStates* sf : {&cfg.accel_scale_factor, &cfg.gyro_scale_factor}) {
+    if (!sf->estimated) continue;
+    Qc.block(next, next, 3, 3) =
+        cfg.process_noise_scale * sf->process.driving_psd() * Eigen::Matrix3d::Identity();
+    next += 3;
+  }
+  return Qc;
+}
+
 void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Qc, double T, Eigen::MatrixXd& Phi,
               Eigen::MatrixXd& Qd) {
   const Eigen::Index n = F.rows();
@@ -136,15 +176,20 @@ DenseMeasurements dense_tc_measurements(const FilterConfig& cfg, const GnssEpoch
 DenseReferenceTc::DenseReferenceTc(const FilterConfig& cfg, const EarthModel& earth,
                                    const NavState& nav0, const InertialBiases& biases0,
                                    const ClockState& clock0, const Eigen::MatrixXd& P0,
-                                   Discretisation disc)
-    : cfg_(cfg), earth_(&earth), nav_(nav0), biases_(biases0), clock_(clock0), P_(P0),
-      dx_(Eigen::VectorXd::Zero(kN)), disc_(disc) {}
+                                   Discretisation disc, const Eigen::Vector3d& s_a0,
+                                   const Eigen::Vector3d& s_g0)
+    : cfg_(cfg), earth_(&earth), nav_(nav0), biases_(biases0), clock_(clock0), s_a_(s_a0),
+      s_g_(s_g0), n_(dense_state_count(cfg)), P_(P0), dx_(Eigen::VectorXd::Zero(n_)), disc_(disc) {}
 
 void DenseReferenceTc::propagate(const ImuIncrement& measured) {
   const double T = measured.dt;
   ImuIncrement c = measured;
   c.dv_ib_b -= biases_.b_a * T;
   c.dtheta_ib_b -= biases_.b_g * T;
+  for (int i = 0; i < 3; ++i) {
+    c.dv_ib_b(i) /= 1.0 + s_a_(i);
+    c.dtheta_ib_b(i) /= 1.0 + s_g_(i);
+  }
   const NavState prev = nav_;
   nav_ = strapdown_update(*earth_, nav_, c);
   if (cfg_.accel_bias.model == BiasModel::kGaussMarkov) {
@@ -154,16 +199,24 @@ void DenseReferenceTc::propagate(const ImuIncrement& measured) {
     biases_.b_g *= std::exp(-T / cfg_.gyro_bias.tau);
   }
   clock_.bias += clock_.drift * T;
+  if (cfg_.accel_scale_factor.process.model == BiasModel::kGaussMarkov) {
+    s_a_ *= std::exp(-T / cfg_.accel_scale_factor.process.tau);
+  }
+  if (cfg_.gyro_scale_factor.process.model == BiasModel::kGaussMarkov) {
+    s_g_ *= std::exp(-T / cfg_.gyro_scale_factor.process.tau);
+  }
 
   const Eigen::Matrix3d C_mid = 0.5 * (prev.C_b_e + nav_.C_b_e);
-  const Eigen::MatrixXd F = dense_error_dynamics(cfg_, *earth_, nav_.r_eb_e, C_mid,
-                                                 C_mid * c.dv_ib_b / T, true);
-  const Eigen::MatrixXd Qc = dense_process_noise(cfg_);
+  const Eigen::MatrixXd F = n_ == kN ? dense_error_dynamics(cfg_, *earth_, nav_.r_eb_e, C_mid,
+                                                            C_mid * c.dv_ib_b / T, true)
+                                     : dense_augmented_dynamics(cfg_, *earth_, nav_.r_eb_e, C_mid,
+                                                                c.dv_ib_b / T, c.dtheta_ib_b / T, true);
+  const Eigen::MatrixXd Qc = n_ == kN ? dense_process_noise(cfg_) : dense_augmented_process_noise(cfg_);
   Eigen::MatrixXd Phi, Qd;
   if (disc_ == Discretisation::kVanLoan) {
     van_loan(F, Qc, T, Phi, Qd);
   } else {
-    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(kN, kN);
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n_, n_);
     Phi = I + F * T + 0.5 * (F * T) * (F * T);
     const Eigen::MatrixXd A = F * Qc + Qc * F.transpose();
     Qd = Qc * T + A * (T * T / 2.0) + (F * A + A * F.transpose()) * (T * T * T / 6.0);
@@ -182,17 +235,17 @@ double DenseReferenceTc::update(const GnssEpoch& epoch, const std::vector<bool>&
   const int m = static_cast<int>(rows.size());
   if (m == 0) return 0.0;
   Eigen::VectorXd z(m);
-  Eigen::MatrixXd H(m, kN);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, n_);  // scale-factor columns stay zero
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(m, m);
   for (int i = 0; i < m; ++i) {
     z(i) = all.z(rows[static_cast<std::size_t>(i)]);
-    H.row(i) = all.H.row(rows[static_cast<std::size_t>(i)]);
+    H.block(i, 0, 1, kN) = all.H.row(rows[static_cast<std::size_t>(i)]);
     R(i, i) = all.R(rows[static_cast<std::size_t>(i)]);
   }
   const Eigen::MatrixXd S = H * P_ * H.transpose() + R;
   const Eigen::MatrixXd K = P_ * H.transpose() * S.inverse();  // textbook form, explicit inverse
   dx_ = K * z;
-  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(kN, kN) - K * H;
+  const Eigen::MatrixXd IKH = Eigen::MatrixXd::Identity(n_, n_) - K * H;
   P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
   const double nis = z.dot(S.llt().solve(z));
 
@@ -203,6 +256,12 @@ double DenseReferenceTc::update(const GnssEpoch& epoch, const std::vector<bool>&
   biases_.b_g -= dx_.segment<3>(12);
   clock_.bias -= dx_(15);
   clock_.drift -= dx_(16);
+  int next = kN;
+  if (cfg_.accel_scale_factor.estimated) {
+    s_a_ -= dx_.segment<3>(next);
+    next += 3;
+  }
+  if (cfg_.gyro_scale_factor.estimated) s_g_ -= dx_.segment<3>(next);
   return nis;
 }
 

@@ -10,6 +10,11 @@
 ///                (or Van Loan's exact block exponential), P = Phi P Phi^T + Q_d.
 ///   update:      z = h(x_hat) - y, S = H P H^T + R, K = P H^T S^-1, dx = K z,
 ///                P = (I - K H) P (I - K H)^T + K R K^T, NIS = z^T S^-1 z, then feedback.
+/// Augmented layouts (FilterConfig accel_scale_factor / gyro_scale_factor estimated): the 17
+/// states, then ds_a, then ds_g (state::Layout::tightly_coupled_augmented() order), with their
+/// own textbook terms: mechanization on (meas - b dt) / (1 + s) per axis, F(v, ds_a) =
+/// -C diag(f_b), F(psi, ds_g) = +C diag(omega_b), -beta on the diagonal, driving PSD in Qc,
+/// zero H columns, feedback s -= ds.
 /// Library target navmc_dense_reference (also linked by the benchmarks).
 
 #include "navmc/earth/earth_model.hpp"
@@ -36,6 +41,17 @@ Eigen::MatrixXd dense_error_dynamics(const FilterConfig& cfg, const EarthModel& 
 /// Textbook Qc (17x17).
 Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg);
 
+/// State dimension of cfg's layout: 17 plus 3 per estimated scale-factor triad.
+int dense_state_count(const FilterConfig& cfg);
+
+/// Textbook F and Qc of cfg's (possibly augmented) layout; f_b, omega_b: mean corrected specific
+/// force (m/s^2) and rate (rad/s), body.
+Eigen::MatrixXd dense_augmented_dynamics(const FilterConfig& cfg, const EarthModel& earth,
+                                         const Eigen::Vector3d& r_eb_e, const Eigen::Matrix3d& C_b_e,
+                                         const Eigen::Vector3d& f_b, const Eigen::Vector3d& omega_b,
+                                         bool numeric_gravity_gradient);
+Eigen::MatrixXd dense_augmented_process_noise(const FilterConfig& cfg);
+
 /// Van Loan (1978): exp([[-F, Qc], [0, F^T]] T) = [[., Phi^-1 Qd], [0, Phi^T]].
 void van_loan(const Eigen::MatrixXd& F, const Eigen::MatrixXd& Qc, double T, Eigen::MatrixXd& Phi,
               Eigen::MatrixXd& Qd);
@@ -54,7 +70,9 @@ class DenseReferenceTc {
  public:
   DenseReferenceTc(const FilterConfig& cfg, const EarthModel& earth, const NavState& nav0,
                    const InertialBiases& biases0, const ClockState& clock0,
-                   const Eigen::MatrixXd& P0, Discretisation disc = Discretisation::kTaylor);
+                   const Eigen::MatrixXd& P0, Discretisation disc = Discretisation::kTaylor,
+                   const Eigen::Vector3d& s_a0 = Eigen::Vector3d::Zero(),
+                   const Eigen::Vector3d& s_g0 = Eigen::Vector3d::Zero());
 
   /// One IMU step with covariance propagation over that step.
   void propagate(const ImuIncrement& measured);
@@ -66,6 +84,8 @@ class DenseReferenceTc {
   const NavState& nav() const { return nav_; }
   const InertialBiases& biases() const { return biases_; }
   const ClockState& clock() const { return clock_; }
+  const Eigen::Vector3d& accel_scale_factor() const { return s_a_; }
+  const Eigen::Vector3d& gyro_scale_factor() const { return s_g_; }
   const Eigen::MatrixXd& P() const { return P_; }
   /// Error-state correction dx of the last update (before feedback).
   const Eigen::VectorXd& last_correction() const { return dx_; }
@@ -76,6 +96,8 @@ class DenseReferenceTc {
   NavState nav_;
   InertialBiases biases_;
   ClockState clock_;
+  Eigen::Vector3d s_a_, s_g_;
+  int n_;
   Eigen::MatrixXd P_;
   Eigen::VectorXd dx_;
   Discretisation disc_;

@@ -1,6 +1,7 @@
 // The propagation hot path must not touch the heap (fixed-size Eigen only). Counts malloc calls
 // by interposing glibc's malloc in this test binary only.
 
+#include "navmc/filter/augmented_tc_ekf.hpp"
 #include "navmc/filter/tightly_coupled_ekf.hpp"
 
 #include "filter_test_util.hpp"
@@ -34,6 +35,32 @@ TEST(FilterHotPath, PropagateDoesNotAllocate) {
     imu.dv_ib_b = Eigen::Vector3d(0.01, 0.0, -0.0981);
     imu.dtheta_ib_b = Eigen::Vector3d(1e-4, -2e-4, 5e-4);
     ekf.propagate(imu);  // warm-up
+    const long before = g_malloc_calls.load();
+    for (int k = 0; k < 500; ++k) {
+      imu.t += imu.dt;
+      ekf.propagate(imu);
+    }
+    ekf.flush_covariance();
+    EXPECT_EQ(g_malloc_calls.load() - before, 0) << "interval " << interval;
+    EXPECT_TRUE(ekf.health().ok());
+  }
+}
+
+TEST(FilterHotPath, AugmentedPropagateDoesNotAllocate) {
+  // Bounded dynamic Eigen storage (kMaxAugmentedStates): F, Q_d and Phi P Phi^T on the stack.
+  FilterConfig cfg;
+  cfg.accel_scale_factor.estimated = cfg.gyro_scale_factor.estimated = true;
+  cfg.accel_scale_factor.initial_sigma = cfg.gyro_scale_factor.initial_sigma = 1e-3;
+  for (int interval : {1, 10}) {
+    FilterConfig c = cfg;
+    c.covariance_interval_steps = interval;
+    AugmentedTcEkf ekf(c, EarthModel::wgs84(), test::nominal_nav(), test::nominal_biases(),
+                       ClockState{}, {}, AugmentedTcEkf::initial_covariance(c));
+    ImuIncrement imu;
+    imu.dt = 0.01;
+    imu.dv_ib_b = Eigen::Vector3d(0.01, 0.0, -0.0981);
+    imu.dtheta_ib_b = Eigen::Vector3d(1e-4, -2e-4, 5e-4);
+    ekf.propagate(imu);
     const long before = g_malloc_calls.load();
     for (int k = 0; k < 500; ++k) {
       imu.t += imu.dt;

@@ -40,6 +40,19 @@ struct BiasProcess {
   double beta() const;
 };
 
+/// A scale-factor triad the augmented filter (augmented_tc_ekf.hpp) estimates: three states
+/// ds = s_hat - s (-, body axes), the same model on all three axes. The fast 15/17-state filters
+/// have no such states and refuse a configuration that asks for them.
+struct ScaleFactorStates {
+  bool estimated = false;  ///< add the three states to the filter
+  /// Process of the scale-factor error: random constant (no driving noise) or Gauss-Markov
+  /// (sigma = steady-state 1-sigma (-), tau (s)) or random walk (rw_psd, 1/s).
+  BiasProcess process{BiasModel::kRandomConstant, 0.0, 3600.0, 0.0};
+  double initial_sigma = 0.0;  ///< P0 1-sigma per axis (-), > 0 when estimated
+
+  bool operator==(const ScaleFactorStates&) const = default;
+};
+
 /// Initial 1-sigma uncertainties per state block (isotropic within a block).
 struct InitialSigmas {
   double position = 10.0;        ///< per axis (m)
@@ -99,6 +112,14 @@ struct FilterConfig {
   /// accumulates N steps (mean specific force and attitude) and propagates once over N dt.
   /// Pending steps are always flushed before a measurement update.
   int covariance_interval_steps = 1;
+  /// Optional accelerometer / gyro scale-factor states (augmented filter only; off by default).
+  ScaleFactorStates accel_scale_factor{};
+  ScaleFactorStates gyro_scale_factor{};
+
+  /// True if any optional state is on, i.e. only the augmented filter implements this model.
+  bool has_augmented_states() const {
+    return accel_scale_factor.estimated || gyro_scale_factor.estimated;
+  }
 
   /// nullopt if valid, else a message naming the field and its unit.
   std::optional<std::string> validate() const;

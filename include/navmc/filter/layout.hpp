@@ -31,6 +31,23 @@ class Layout {
   static Layout tightly_coupled() { return from_table(kBlockCount); }
   /// The loosely coupled / INS-only 15 states (kStateBlocks without the clock).
   static Layout inertial() { return from_table(kBlockCount - 1); }
+  /// The augmented tightly coupled filter's recorded states (augmented_tc_ekf.hpp): the 17
+  /// states, then the optional blocks switched on, in this order (offsets follow):
+  ///   accel_scale_factor (3, "-"): ds_a = s_hat_a - s_a, body x, y, z
+  ///   gyro_scale_factor  (3, "-"): ds_g = s_hat_g - s_g, body x, y, z
+  static Layout tightly_coupled_augmented(bool accel_scale_factor, bool gyro_scale_factor) {
+    Layout l = tightly_coupled();
+    if (accel_scale_factor) l.append_axes("accel_scale_factor", "-");
+    if (gyro_scale_factor) l.append_axes("gyro_scale_factor", "-");
+    return l;
+  }
+
+  /// Offset of the block `name`, or -1 if the layout has no such block.
+  int offset_of(const std::string& name) const {
+    for (const LayoutBlock& b : blocks_)
+      if (b.name == name) return b.offset;
+    return -1;
+  }
 
   int size() const { return n_; }
   const std::vector<LayoutBlock>& blocks() const { return blocks_; }
@@ -62,6 +79,12 @@ class Layout {
       l.blocks_.push_back(std::move(b));
     }
     return l;
+  }
+  // A three-state body-axis block named `name` with states name_x, name_y, name_z.
+  void append_axes(const std::string& name, const std::string& unit) {
+    LayoutBlock b{name, n_, 3, 3, {name + "_x", name + "_y", name + "_z"}, {unit, unit, unit}};
+    n_ += 3;
+    blocks_.push_back(std::move(b));
   }
   std::vector<std::string> per_state(std::vector<std::string> LayoutBlock::*field) const {
     std::vector<std::string> out;
