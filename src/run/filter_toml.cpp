@@ -126,6 +126,54 @@ void parse_models(const TomlTable& t, filter::FilterConfig& f) {
   f.pseudorange_rate_sigma = find_positive(t, "pseudorange_rate_sigma_mps", "m/s").value_or(f.pseudorange_rate_sigma);
 }
 
+// The optional state blocks (`states = [...]`) and their models. A scale-factor P0 defaults to
+// the filter IMU's scale-factor distribution (max over the axes of sqrt(fixed^2 + sigma^2): the
+// filter starts from s_hat = 0), i.e. matched to the truth unless a filter grade says otherwise.
+void parse_scale_factor(const TomlTable& t, const char* triad, const InertialSensorErrors& imu,
+                        filter::ScaleFactorStates& sf) {
+  using filter::BiasModel;
+  constexpr std::pair<const char*, BiasModel> kModels[] = {{"random-constant", BiasModel::kRandomConstant},
+                                                           {"gauss-markov", BiasModel::kGaussMarkov}};
+  const std::string p = triad;
+  const std::string sigma_key = p + "_scale_factor_sigma_ppm", tau_key = p + "_scale_factor_tau_s";
+  const std::string model_key = p + "_scale_factor_model";
+  if (!sf.estimated) {
+    for (const std::string& k : {sigma_key, tau_key, model_key})
+      if (t.has(k)) t.fail(k, "needs \"" + p + "_scale_factor\" (or \"scale_factors\") in [filter] states");
+    return;
+  }
+  const Eigen::Vector3d matched =
+      (imu.scale_factor.array().square() + imu.scale_factor_sigma.array().square()).sqrt().matrix();
+  const std::optional<double> sigma = find_positive(t, sigma_key, "ppm");
+  if (!sigma && !(matched.maxCoeff() > 0.0))
+    t.fail("states", "the filter's IMU has no " + p + " scale-factor error; give " + sigma_key +
+                         " (P0 1-sigma and Gauss-Markov steady state, ppm)");
+  sf.initial_sigma = sigma ? *sigma * 1e-6 : matched.maxCoeff();
+  sf.process.model = get_choice(t, model_key, BiasModel::kRandomConstant, kModels);
+  const std::optional<double> tau = find_positive(t, tau_key, "s");
+  if (sf.process.model == BiasModel::kGaussMarkov) {
+    if (!tau) t.fail_missing(tau_key);
+    sf.process.sigma = sf.initial_sigma;
+    sf.process.tau = *tau;
+  } else if (tau) {
+    t.fail(tau_key, "is a Gauss-Markov parameter; " + model_key + " is \"random-constant\"");
+  }
+}
+
+void parse_states(const TomlTable& t, const ImuErrorModel& filter_imu, filter::FilterConfig& f) {
+  static const char* const kKnown = "accel_scale_factor, gyro_scale_factor, scale_factors";
+  if (t.has("states")) {
+    for (const std::string& name : t.get_string_array("states")) {
+      if (name == "accel_scale_factor" || name == "scale_factors") f.accel_scale_factor.estimated = true;
+      if (name == "gyro_scale_factor" || name == "scale_factors") f.gyro_scale_factor.estimated = true;
+      if (name != "accel_scale_factor" && name != "gyro_scale_factor" && name != "scale_factors")
+        t.fail("states", fmt::format("unknown state block \"{}\" (known: {})", name, kKnown));
+    }
+  }
+  parse_scale_factor(t, "accel", filter_imu.accel, f.accel_scale_factor);
+  parse_scale_factor(t, "gyro", filter_imu.gyro, f.gyro_scale_factor);
+}
+
 std::optional<Eigen::Vector3d> find_vec3(const TomlTable& t, const std::string& key, double to_si) {
   if (!t.has(key)) return std::nullopt;
   const std::vector<double> v = t.get_double_array(key);
@@ -207,6 +255,9 @@ void parse_filter_table(const TomlTable& t, const std::string& base_dir, Scenari
            "non-finite or not positive semi-definite, ends a run; see record.large_error_position_m)");
   s.filter = derive_filter_config(filter_imu, s.gnss, base);
   parse_models(t, s.filter);
+  parse_states(t, filter_imu, s.filter);
+  if (s.filter.has_augmented_states() && s.coupling != Coupling::kTight)
+    t.fail("states", "optional states need filter.coupling = \"tight\" (the augmented filter is tightly coupled)");
   if (auto e = t.find_table("initial_error")) s.initial_error = parse_initial_error(*e);
   // Fallback for derived values that no single key controls.
   if (auto m = s.filter.validate())

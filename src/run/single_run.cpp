@@ -2,6 +2,7 @@
 
 #include "navmc/attitude/rotation.hpp"
 #include "navmc/config/toml_table.hpp"
+#include "navmc/filter/augmented_tc_ekf.hpp"
 #include "navmc/filter/consistency.hpp"
 #include "navmc/filter/loosely_coupled_ekf.hpp"
 #include "navmc/filter/tightly_coupled_ekf.hpp"
@@ -72,11 +73,13 @@ using filter::InertialBiases;
 using state::StateCov;
 using state::StateVec;
 
-// One of the three navigators behind a common face, so the run loop is written once.
+// One of the four navigators behind a common face, so the run loop is written once. The
+// augmented filter (optional states) is recorded by its 17 base states: their marginal P is
+// what the record's NEES uses, so the statistics stay chi-square(17) for a consistent filter.
 class Navigator {
  public:
   using Impl = std::variant<filter::TightlyCoupledEkf, filter::LooselyCoupledEkf,
-                            filter::InsOnlyNavigator>;
+                            filter::InsOnlyNavigator, filter::AugmentedTcEkf>;
   // b0: the initial bias estimate, zero (the filter does not know the biases) unless
   // `[filter.initial_error]` fixes the bias errors.
   Navigator(const Scenario& s, const EarthModel& earth, const NavState& nav0, const InertialBiases& b0,
@@ -94,15 +97,28 @@ class Navigator {
       case Coupling::kTight:
         break;
     }
+    if (s.filter.has_augmented_states()) {
+      // Optional blocks start at zero (the filter knows no scale factor), their spread in P0.
+      filter::AugMat P0_aug = filter::AugmentedTcEkf::initial_covariance(s.filter);
+      P0_aug.topLeftCorner<state::kNx, state::kNx>() = P0;
+      return Impl(std::in_place_type<filter::AugmentedTcEkf>, s.filter, earth, nav0, b0, clock0,
+                  filter::ImuScaleFactors{}, P0_aug);
+    }
     return Impl(std::in_place_type<filter::TightlyCoupledEkf>, s.filter, earth, nav0, b0, clock0, P0);
   }
-  int n_states() const { return std::holds_alternative<filter::TightlyCoupledEkf>(impl_) ? 17 : 15; }
+  int n_states() const {
+    return std::holds_alternative<filter::LooselyCoupledEkf>(impl_) ||
+                   std::holds_alternative<filter::InsOnlyNavigator>(impl_)
+               ? 15
+               : 17;
+  }
   void propagate(const ImuIncrement& imu) {
     std::visit([&](auto& f) { f.propagate(imu); }, impl_);
   }
   // Aided navigators only: for INS-only the run loop calls flush() instead.
   filter::UpdateResult update(const GnssEpoch& epoch, const EarthModel& earth) {
     if (auto* tc = std::get_if<filter::TightlyCoupledEkf>(&impl_)) return tc->update(epoch);
+    if (auto* aug = std::get_if<filter::AugmentedTcEkf>(&impl_)) return aug->update(epoch);
     if (auto* lc = std::get_if<filter::LooselyCoupledEkf>(&impl_)) {
       filter::PositionVelocityFix fix;
       fix.t = epoch.t;
@@ -132,6 +148,7 @@ class Navigator {
   }
   ClockState clock() const {
     if (auto* tc = std::get_if<filter::TightlyCoupledEkf>(&impl_)) return tc->clock();
+    if (auto* aug = std::get_if<filter::AugmentedTcEkf>(&impl_)) return aug->clock();
     return {};
   }
   StateCov P() const {
@@ -139,6 +156,7 @@ class Navigator {
     std::visit([&](const auto& f) {
       using F = std::decay_t<decltype(f)>;
       if constexpr (std::is_same_v<F, filter::TightlyCoupledEkf>) P = f.P();
+      else if constexpr (std::is_same_v<F, filter::AugmentedTcEkf>) P = f.P().template topLeftCorner<state::kNx, state::kNx>();
       else P.template topLeftCorner<15, 15>() = f.P();
     }, impl_);
     return P;

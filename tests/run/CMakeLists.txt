@@ -5,3 +5,4 @@ add_navmc_test(NAME run_single_run_test SOURCES single_run_test.cpp LIBS TBB::tb
 add_navmc_test(NAME run_free_inertial_test SOURCES free_inertial_test.cpp TIMEOUT 120)
 add_navmc_test(NAME run_filter_model_test SOURCES filter_model_test.cpp)
 add_navmc_test(NAME run_initial_error_test SOURCES initial_error_test.cpp)
+add_navmc_test(NAME run_augmented_states_test SOURCES augmented_states_test.cpp)
