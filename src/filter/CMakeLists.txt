@@ -1,5 +1,6 @@
 target_sources(navmc_core PRIVATE
   augmented_model.cpp
+  augmented_range_errors.cpp
   augmented_tc_ekf.cpp
   consistency.cpp
   error_state_core.cpp

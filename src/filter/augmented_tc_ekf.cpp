@@ -76,6 +76,7 @@ AugmentedTcEkf::AugmentedTcEkf(const FilterConfig& cfg, const EarthModel& earth,
   gate_threshold_ = chi_square_gate_threshold(cfg_.gate_probability);
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   dx_ = AugVec::Zero(n_);
+  setup_range_block();
 }
 
 void AugmentedTcEkf::propagate(const ImuIncrement& measured) {
@@ -126,6 +127,7 @@ void AugmentedTcEkf::flush_covariance() {
   const AugMat Qc = augmented_process_noise(cfg_, off);
   AugMat Phi, Qd;
   discretize_augmented(F, Qc, acc_T_, Phi, Qd);
+  propagate_range_block(Phi, acc_T_);
   AugMat PPhiT(n_, n_);
   PPhiT.noalias() = P_ * Phi.transpose();
   P_.noalias() = Phi * PPhiT;
@@ -141,16 +143,32 @@ void AugmentedTcEkf::flush_covariance() {
   check_health(false);
 }
 
-ScalarInnovation AugmentedTcEkf::process_scalar(const AugRow& H, double z, double R) {
+ScalarInnovation AugmentedTcEkf::process_scalar(const AugRow& H, double z, double R, int slot,
+                                                const double* h_r) {
   ScalarInnovation out;
   if (!health_.ok()) {
     out.normalized = std::numeric_limits<double>::quiet_NaN();
     return out;
   }
+  // Joint row [H, h_r]: h_r has one entry per modelled source, in the columns of `slot` (none
+  // for slot < 0); the whole range block is updated either way (it is correlated with the core).
+  const int m = n_range();
   AugVec p(n_);
   p.noalias() = P_ * H.transpose();
-  const double S = H.dot(p) + R;
-  const double nu = z - H.dot(dx_);
+  RangeVec p_r(m);
+  double S = R, Hdx = H.dot(dx_);
+  if (m > 0) {
+    p_r.noalias() = P_cr_.topLeftCorner(n_, m).transpose() * H.transpose();
+    for (int e = 0; e < (slot >= 0 ? n_src_ : 0); ++e) {
+      const int c = range_column(slot, e);
+      p.noalias() += h_r[e] * P_cr_.col(c).head(n_);
+      p_r.noalias() += h_r[e] * P_rr_.col(c).head(m);
+      Hdx += h_r[e] * dx_r_(c);
+    }
+    for (int e = 0; e < (slot >= 0 ? n_src_ : 0); ++e) S += h_r[e] * p_r(range_column(slot, e));
+  }
+  S += H.dot(p);
+  const double nu = z - Hdx;
   out.innovation = nu;
   out.variance = S;
   if (!(S > 0.0) || !std::isfinite(S) || !std::isfinite(nu)) {
@@ -166,10 +184,19 @@ ScalarInnovation AugmentedTcEkf::process_scalar(const AugRow& H, double z, doubl
   const AugVec k = p / S;
   dx_ += nu * k;
   // Joseph form for the gain k, expanded with p = P H^T and S = H p + R (as the fast core):
-  // P + k (S k - p)^T - p k^T.
+  // P + k (S k - p)^T - p k^T, block by block.
   const AugVec w = S * k - p;
   P_.noalias() += k * w.transpose();
   P_.noalias() -= p * k.transpose();
+  if (m > 0) {
+    const RangeVec k_r = p_r / S;
+    const RangeVec w_r = S * k_r - p_r;
+    dx_r_.head(m) += nu * k_r;
+    P_cr_.topLeftCorner(n_, m).noalias() += k * w_r.transpose();
+    P_cr_.topLeftCorner(n_, m).noalias() -= p * k_r.transpose();
+    P_rr_.topLeftCorner(m, m).noalias() += k_r * w_r.transpose();
+    P_rr_.topLeftCorner(m, m).noalias() -= p_r * k_r.transpose();
+  }
   return out;
 }
 
@@ -184,6 +211,12 @@ void AugmentedTcEkf::feed_back() {
   if (i_sa_ >= 0) sf_.s_a -= dx_.segment<3>(i_sa_);
   if (i_sg_ >= 0) sf_.s_g -= dx_.segment<3>(i_sg_);
   dx_.setZero();
+  const int m = n_range();
+  if (m > 0) {
+    r_hat_.head(m) -= dx_r_.head(m);
+    dx_r_.head(m).setZero();
+    P_rr_.topLeftCorner(m, m) = 0.5 * (P_rr_.topLeftCorner(m, m) + P_rr_.topLeftCorner(m, m).transpose()).eval();
+  }
 }
 
 UpdateResult AugmentedTcEkf::update(const GnssEpoch& epoch) {
@@ -206,6 +239,7 @@ UpdateResult AugmentedTcEkf::update(const GnssEpoch& epoch) {
     }
   }
   res.scalars.reserve(epoch.sats.size() * (use_rate ? 2 : 1));
+  if (n_src_ > 0) admit_satellites(epoch);
   dx_.setZero();
   const NavState nav_prior = nav_;
   const ClockState clock_prior = clock_;
@@ -219,17 +253,21 @@ UpdateResult AugmentedTcEkf::update(const GnssEpoch& epoch) {
       const SatelliteObservation& sat = epoch.sats[first + i];
       const SatellitePrediction& p = pred[i];
       const MeasurementSigmas s = measurement_sigmas(cfg_, sat);
-      // The optional blocks do not enter the GNSS measurements: their H columns stay zero.
+      // The scale factors do not enter the GNSS measurements (H columns zero); the satellite's
+      // range errors enter its pseudorange (not its rate).
+      const int slot = n_src_ > 0 ? slot_of(sat.prn) : -1;
+      double h_r[kGpsErrorSourceCount] = {};
+      const double range_err = slot >= 0 ? range_prediction(slot, sat.elevation, h_r) : 0.0;
       H.head<state::kNx>() = p.H_pseudorange;
-      record(res, process_scalar(H, p.pseudorange - sat.pseudorange,
-                                 s.pseudorange * s.pseudorange * cfg_.pseudorange_variance_scale),
+      record(res, process_scalar(H, p.pseudorange + range_err - sat.pseudorange,
+                                 s.pseudorange * s.pseudorange * cfg_.pseudorange_variance_scale, slot, h_r),
              sat.prn, MeasurementKind::kPseudorange);
       if (use_rate) {
         H.head<state::kNx>() = p.H_pseudorange_rate;
         record(res,
                process_scalar(H, p.pseudorange_rate - sat.pseudorange_rate,
                               s.pseudorange_rate * s.pseudorange_rate *
-                                  cfg_.pseudorange_rate_variance_scale),
+                                  cfg_.pseudorange_rate_variance_scale, -1, nullptr),
                sat.prn, MeasurementKind::kPseudorangeRate);
       }
     }
@@ -252,6 +290,18 @@ void AugmentedTcEkf::check_health(bool factorize) {
   if (!std::isfinite(sum) || (factorize && !P_.allFinite())) {
     health_.status = FilterStatus::kNonFinite;
     health_.reason = "non-finite state or covariance";
+    return;
+  }
+  if (factorize && n_range() > 0) {
+    // The joint matrix (allocates; at measurement epochs only).
+    const Eigen::MatrixXd J = joint_covariance();
+    if (!J.allFinite() || !r_hat_.allFinite()) {
+      health_.status = FilterStatus::kNonFinite;
+      health_.reason = "non-finite state or covariance";
+    } else if (Eigen::LLT<Eigen::MatrixXd>(J).info() != Eigen::Success) {
+      health_.status = FilterStatus::kNotPositiveDefinite;
+      health_.reason = "covariance not positive definite";
+    }
     return;
   }
   if (factorize && Eigen::LLT<AugMat>(P_).info() != Eigen::Success) {

@@ -74,6 +74,16 @@ std::optional<std::string> FilterConfig::validate() const {
   if (covariance_interval_steps < 1) return "covariance_interval_steps must be >= 1 (IMU steps)";
   if (auto m = validate_scale_factor(accel_scale_factor, "accel_scale_factor")) return m;
   if (auto m = validate_scale_factor(gyro_scale_factor, "gyro_scale_factor")) return m;
+  if (range_errors.estimated) {
+    if (!finite_nonneg(range_errors.hold_s)) return "range_errors.hold_s must be finite and >= 0 (s)";
+    for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
+      const GaussMarkovConfig& g = range_errors.sources[e];
+      const std::string name = std::string("range_errors.") + kGpsErrorSources[e].key;
+      if (g.enabled && !finite_nonneg(g.sigma)) return name + ".sigma must be finite and >= 0 (m)";
+      if (g.enabled && !finite_pos(g.tau)) return name + ".tau must be finite and > 0 (s)";
+    }
+    if (range_errors.source_count() == 0) return "range_errors: no source modelled (enable one with sigma > 0)";
+  }
   return std::nullopt;
 }
 

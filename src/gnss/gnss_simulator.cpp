@@ -403,6 +403,10 @@ inline void GnssSimulator::error_terms(std::size_t i, std::int64_t k, double sin
   const SatState& st = state_[i];
   for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
     s.errors[e] = maps_[e].slant_value(st.gm[e], config_.errors[e].sigma, sin_el, cos2_el);
+    // The configured-unit value: the state itself, but the unit-variance one of kInverseSine.
+    s.errors_configured[e] = kGpsErrorSources[e].mapping == SlantMapping::kInverseSine
+                                 ? config_.errors[e].sigma * st.gm[e]
+                                 : st.gm[e];
   }
 }
 

@@ -160,18 +160,37 @@ void parse_scale_factor(const TomlTable& t, const char* triad, const InertialSen
   }
 }
 
-void parse_states(const TomlTable& t, const ImuErrorModel& filter_imu, filter::FilterConfig& f) {
-  static const char* const kKnown = "accel_scale_factor, gyro_scale_factor, scale_factors";
+// Range-error states model the receiver's correlated sources as configured in [gnss] (matched).
+// Their R is the tracking noise alone, unless measurement_sigma is given.
+void parse_range_errors(const TomlTable& t, const GnssConfig& gnss, filter::FilterConfig& f) {
+  filter::RangeErrorStates& r = f.range_errors;
+  if (!r.estimated) {
+    if (t.has("range_error_hold_s")) t.fail("range_error_hold_s", "needs \"range_errors\" in [filter] states");
+    return;
+  }
+  for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) r.sources[e] = gnss.error(kGpsErrorSources[e].id);
+  if (r.source_count() == 0)
+    t.fail("states", "\"range_errors\": [gnss] has no correlated error source on (iono, tropo, sat_clock, multipath)");
+  r.hold_s = find_nonneg(t, "range_error_hold_s", "s").value_or(r.hold_s);
+  if (!t.has("measurement_sigma")) f.measurement_sigma = filter::MeasurementSigma::kTracking;
+}
+
+void parse_states(const TomlTable& t, const ImuErrorModel& filter_imu, const GnssConfig& gnss,
+                  filter::FilterConfig& f) {
+  static const char* const kKnown = "accel_scale_factor, gyro_scale_factor, scale_factors, range_errors";
   if (t.has("states")) {
     for (const std::string& name : t.get_string_array("states")) {
       if (name == "accel_scale_factor" || name == "scale_factors") f.accel_scale_factor.estimated = true;
       if (name == "gyro_scale_factor" || name == "scale_factors") f.gyro_scale_factor.estimated = true;
-      if (name != "accel_scale_factor" && name != "gyro_scale_factor" && name != "scale_factors")
+      if (name == "range_errors") f.range_errors.estimated = true;
+      if (name != "accel_scale_factor" && name != "gyro_scale_factor" && name != "scale_factors" &&
+          name != "range_errors")
         t.fail("states", fmt::format("unknown state block \"{}\" (known: {})", name, kKnown));
     }
   }
   parse_scale_factor(t, "accel", filter_imu.accel, f.accel_scale_factor);
   parse_scale_factor(t, "gyro", filter_imu.gyro, f.gyro_scale_factor);
+  parse_range_errors(t, gnss, f);
 }
 
 std::optional<Eigen::Vector3d> find_vec3(const TomlTable& t, const std::string& key, double to_si) {
@@ -255,7 +274,7 @@ void parse_filter_table(const TomlTable& t, const std::string& base_dir, Scenari
            "non-finite or not positive semi-definite, ends a run; see record.large_error_position_m)");
   s.filter = derive_filter_config(filter_imu, s.gnss, base);
   parse_models(t, s.filter);
-  parse_states(t, filter_imu, s.filter);
+  parse_states(t, filter_imu, s.gnss, s.filter);
   if (s.filter.has_augmented_states() && s.coupling != Coupling::kTight)
     t.fail("states", "optional states need filter.coupling = \"tight\" (the augmented filter is tightly coupled)");
   if (auto e = t.find_table("initial_error")) s.initial_error = parse_initial_error(*e);

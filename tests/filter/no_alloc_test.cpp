@@ -51,6 +51,9 @@ TEST(FilterHotPath, AugmentedPropagateDoesNotAllocate) {
   FilterConfig cfg;
   cfg.accel_scale_factor.estimated = cfg.gyro_scale_factor.estimated = true;
   cfg.accel_scale_factor.initial_sigma = cfg.gyro_scale_factor.initial_sigma = 1e-3;
+  // Range-error states too, occupied by one update before the count starts.
+  cfg.range_errors.estimated = true;
+  cfg.range_errors.sources = default_gps_errors();
   for (int interval : {1, 10}) {
     FilterConfig c = cfg;
     c.covariance_interval_steps = interval;
@@ -61,6 +64,8 @@ TEST(FilterHotPath, AugmentedPropagateDoesNotAllocate) {
     imu.dv_ib_b = Eigen::Vector3d(0.01, 0.0, -0.0981);
     imu.dtheta_ib_b = Eigen::Vector3d(1e-4, -2e-4, 5e-4);
     ekf.propagate(imu);
+    ekf.update(test::make_epoch(ekf.nav(), ekf.clock(), 10));
+    ASSERT_EQ(ekf.range_satellites(), 10);
     const long before = g_malloc_calls.load();
     for (int k = 0; k < 500; ++k) {
       imu.t += imu.dt;

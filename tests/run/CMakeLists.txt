@@ -6,3 +6,4 @@ add_navmc_test(NAME run_free_inertial_test SOURCES free_inertial_test.cpp TIMEOU
 add_navmc_test(NAME run_filter_model_test SOURCES filter_model_test.cpp)
 add_navmc_test(NAME run_initial_error_test SOURCES initial_error_test.cpp)
 add_navmc_test(NAME run_augmented_states_test SOURCES augmented_states_test.cpp)
+add_navmc_test(NAME run_range_error_states_test SOURCES range_error_states_test.cpp)

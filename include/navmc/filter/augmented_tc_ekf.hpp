@@ -16,6 +16,16 @@
 /// with the signs of process_model.hpp (F_v,ba = -C_b_e, F_psi,bg = +C_b_e).
 /// Feedback: s_hat -= ds. The scale factors do not enter the GNSS measurements (H columns 0).
 ///
+/// Per-satellite range errors (FilterConfig::range_errors, nuisance states): a separate block r
+/// after the dense core c above, one state per tracked satellite and modelled source, with
+/// diagonal dynamics phi = exp(-T / tau) and Q_r = sigma^2 (1 - phi^2) (exact for the GM
+/// process), so over T: P_cc' = Phi P_cc Phi^T + Q_d, P_cr' = Phi P_cr diag(phi),
+/// P_rr' = (phi phi^T) o P_rr + Q_r; no (n_c + n_r)^3 product. Their H entries are
+/// pseudorange_sign F(el) (gps_error_sources.hpp SlantMap, el as reported by the receiver), zero
+/// for the pseudorange rate (the simulated rates carry no range-error derivative). A satellite's
+/// states enter at r_hat = 0, P = sigma^2, uncorrelated, when it is first tracked, and leave
+/// after hold_s untracked. Common-scope sources: none in the table today (all per satellite).
+///
 /// Algorithms: Phi = I + F T + (F T)^2/2, Q_d to third order (as discretize()), P = Phi P Phi^T
 /// + Q_d dense; sequential scalar Joseph updates on the whole P. The results equal the dense
 /// reference filter of tests/filter to rounding, and for the plain 17-state layout they equal
@@ -73,10 +83,34 @@ class AugmentedTcEkf {
   const FilterConfig& config() const { return cfg_; }
   double gate_threshold() const { return gate_threshold_; }
 
+  /// Most satellites with range-error states at once (a further one is refused: std::runtime_error).
+  static constexpr int kMaxRangeSatellites = 24;
+  /// Range-error estimate (source's configured units, m) and its 1-sigma of satellite `prn`,
+  /// source `source`; false if the satellite has no states or the source is not modelled.
+  bool range_error(int prn, GpsErrorSource source, double& estimate, double& sigma) const;
+  /// Satellites that hold range-error states now.
+  int range_satellites() const;
+  /// The joint covariance [[P_cc, P_cr], [P_rc, P_rr]] over the core and the occupied range-error
+  /// slots (slot-major, sources in table order; for tests, allocates).
+  Eigen::MatrixXd joint_covariance() const;
+  /// Index of (prn, source) in joint_covariance(), -1 if absent.
+  int joint_index(int prn, GpsErrorSource source) const;
+
  private:
   void check_health(bool factorize);
-  ScalarInnovation process_scalar(const AugRow& H, double z, double R);
+  static constexpr int kMaxRangeStates = kMaxRangeSatellites * static_cast<int>(kGpsErrorSourceCount);
+  using RangeVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRangeStates, 1>;
+  // One scalar with core row H and, for slot >= 0, the range-error entries h_r (one per source).
+  ScalarInnovation process_scalar(const AugRow& H, double z, double R, int slot, const double* h_r);
   void feed_back();
+  // Range-error block (augmented_range_errors.cpp).
+  void setup_range_block();
+  void propagate_range_block(const AugMat& Phi, double T);
+  void admit_satellites(const GnssEpoch& epoch);
+  int slot_of(int prn) const;
+  int range_column(int slot, int src) const { return slot * n_src_ + src; }
+  int n_range() const { return n_slots_ * n_src_; }
+  double range_prediction(int slot, double elevation, double* h_r) const;
 
   FilterConfig cfg_;
   const EarthModel* earth_;
@@ -103,6 +137,25 @@ class AugmentedTcEkf {
   Eigen::Matrix3d acc_C_diag_dtheta_ = Eigen::Matrix3d::Zero();
   double acc_T_ = 0.0;
   int acc_steps_ = 0;
+
+  // Range-error block: modelled sources (table index, sign, map, sigma, tau), slots (one per
+  // satellite, lowest free first; n_slots_ = highest occupied + 1), estimates, P_cr and P_rr at
+  // their full size, allocated once.
+  struct RangeSource {
+    std::size_t table_index = 0;
+    double sign = 1.0, sigma = 0.0, tau = 1.0;
+    SlantMap map{kGpsErrorSources[0]};
+  };
+  struct Slot {
+    int prn = 0;  // 0 = free
+    double last_tracked = 0.0;
+  };
+  int n_src_ = 0;
+  std::array<RangeSource, kGpsErrorSourceCount> src_{};
+  std::array<Slot, kMaxRangeSatellites> slots_{};
+  int n_slots_ = 0;
+  Eigen::VectorXd r_hat_, dx_r_;
+  Eigen::MatrixXd P_cr_, P_rr_, work_;
 };
 
 }  // namespace navmc::filter

@@ -4,6 +4,7 @@
 /// Plain aggregate, SI units throughout; the TOML loader converts human units into these fields.
 
 #include "navmc/filter/state_layout.hpp"
+#include "navmc/gnss/gps_error_sources.hpp"
 #include "navmc/units.hpp"
 
 #include <optional>
@@ -51,6 +52,31 @@ struct ScaleFactorStates {
   double initial_sigma = 0.0;  ///< P0 1-sigma per axis (-), > 0 when estimated
 
   bool operator==(const ScaleFactorStates&) const = default;
+};
+
+/// Per-satellite range-error states of the augmented filter: for every tracked satellite one
+/// state per modelled correlated source (gps_error_sources.hpp), in the source's configured units
+/// (zenith delay for iono/tropo, the range error for the satellite clock, the value scaled by
+/// 1/sin(el) for multipath): a first-order Gauss-Markov process of stationary 1-sigma `sigma` and
+/// correlation time `tau`, entering the pseudorange as pseudorange_sign F(el) x (the source's
+/// SlantMap). Nuisance states: not recorded, not in the recorded NEES.
+struct RangeErrorStates {
+  bool estimated = false;
+  /// The modelled sources, indexed by GpsErrorSource (enabled = modelled; sigma m, tau s).
+  std::array<GaussMarkovConfig, kGpsErrorSourceCount> sources{};
+  /// A satellite's states are kept this long after it was last tracked (s), >= 0. Dropping them
+  /// during an outage would throw away the correlation the states carry (iono tau 1800 s): when
+  /// the satellite returns, its old estimate is still good, a re-added state starts from the
+  /// stationary P0 and the filter forgets what it knew.
+  double hold_s = 600.0;
+
+  bool operator==(const RangeErrorStates&) const = default;
+  /// Number of modelled sources (enabled with sigma > 0).
+  int source_count() const {
+    int n = 0;
+    for (const GaussMarkovConfig& g : sources) n += g.enabled && g.sigma > 0.0 ? 1 : 0;
+    return n;
+  }
 };
 
 /// Initial 1-sigma uncertainties per state block (isotropic within a block).
@@ -115,10 +141,12 @@ struct FilterConfig {
   /// Optional accelerometer / gyro scale-factor states (augmented filter only; off by default).
   ScaleFactorStates accel_scale_factor{};
   ScaleFactorStates gyro_scale_factor{};
+  /// Optional per-satellite range-error states (augmented filter only; off by default).
+  RangeErrorStates range_errors{};
 
   /// True if any optional state is on, i.e. only the augmented filter implements this model.
   bool has_augmented_states() const {
-    return accel_scale_factor.estimated || gyro_scale_factor.estimated;
+    return accel_scale_factor.estimated || gyro_scale_factor.estimated || range_errors.estimated;
   }
 
   /// nullopt if valid, else a message naming the field and its unit.

@@ -76,6 +76,11 @@ struct SatelliteTruth {
   /// Slant value of each correlated error (m), indexed by GpsErrorSource: s_j, I_j, T_j, M_j. It
   /// enters rho times its GpsErrorSourceSpec::pseudorange_sign (s_j with a minus sign).
   std::array<double, kGpsErrorSourceCount> errors{};
+  /// The same errors in each source's configured units (the Gauss-Markov state: zenith delay for
+  /// iono/tropo, the range error for the satellite clock, the value before 1/sin(el) for
+  /// multipath), errors[e] = F_e(el) errors_configured[e]; what the filter's range-error states
+  /// estimate (m).
+  std::array<double, kGpsErrorSourceCount> errors_configured{};
   double code_noise = 0.0;          ///< n_j (m)
   double rate_noise = 0.0;          ///< m_j (m/s)
   double cn0_dbhz = 0.0;            ///< effective C/N0 (dB-Hz)
