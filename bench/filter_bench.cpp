@@ -6,6 +6,7 @@
 // kCopies iterations) so that every timed update starts from the same prior.
 
 #include "bench_util.hpp"
+#include "navmc/filter/augmented_tc_ekf.hpp"
 #include "navmc/filter/loosely_coupled_ekf.hpp"
 #include "navmc/filter/process_model.hpp"
 #include "navmc/filter/tightly_coupled_ekf.hpp"
@@ -228,6 +229,45 @@ BENCHMARK(BM_FilterPerSimSecond_Production)
     ->ArgName("interval")
     ->Arg(1)
     ->Arg(10)
+    ->Unit(benchmark::kMicrosecond);
+
+// The same simulated second through the augmented filter: 17 + 6 scale-factor states in the dense
+// core and 4 range-error states per satellite (10 satellites: 40) in the separate block;
+// /states:17 is the generic class on the plain layout (no optional states).
+void BM_FilterPerSimSecond_Augmented(benchmark::State& state) {
+  filter::FilterConfig cfg = bench_filter_config();
+  cfg.covariance_interval_steps = static_cast<int>(state.range(1));
+  if (state.range(0) > 17) {
+    cfg.accel_scale_factor.estimated = cfg.gyro_scale_factor.estimated = true;
+    cfg.accel_scale_factor.initial_sigma = cfg.gyro_scale_factor.initial_sigma = 300e-6;
+    cfg.range_errors.estimated = true;
+    cfg.range_errors.sources = default_gps_errors();
+  }
+  filter::AugmentedTcEkf ekf(cfg, earth(), nominal_nav(), InertialBiases{}, kClock0, {},
+                             filter::AugmentedTcEkf::initial_covariance(cfg));
+  NavState truth = nominal_nav();
+  const GnssEpoch ep = make_epoch(truth, 10);
+  double t = ekf.nav().t;
+  for (auto _ : state) {
+    for (int e = 0; e < 10; ++e) {
+      for (int k = 0; k < kImuPerGps; ++k) {
+        t += kImuDt;
+        ekf.propagate(imu_step(t));
+      }
+      const filter::UpdateResult r = ekf.update(ep);
+      benchmark::DoNotOptimize(r.nis);
+    }
+  }
+  if (!ekf.health().ok()) state.SkipWithError(ekf.health().reason.c_str());
+  state.counters["us_per_sim_s"] =
+      benchmark::Counter(1e-6 * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FilterPerSimSecond_Augmented)
+    ->ArgNames({"states", "interval"})
+    ->Args({17, 1})
+    ->Args({23, 1})
+    ->Args({23, 10})
     ->Unit(benchmark::kMicrosecond);
 
 #ifdef NAVMC_BENCH_HAVE_DENSE_REFERENCE

@@ -18,11 +18,13 @@ constexpr MatchedModelCondition kConditions[] = {
      "equal those `derive_filter_config` derives from the truth (effective values, whatever filter grade or "
      "`[filter]` key produced them)"},
     {"no unmodelled IMU terms",
-     "the truth IMU has no term the filter does not model (fixed bias, scale factor, misalignment, "
-     "g-sensitivity, quantization)"},
+     "the truth IMU has no term the filter does not model (fixed bias, scale factor unless estimated by "
+     "random-constant scale-factor states with the truth's per-run sigma, misalignment, g-sensitivity, "
+     "quantization)"},
+    // Brief kept from earlier releases (it is part of every matched cell's stored reason).
     {"no correlated GPS errors",
-     "iono, tropo, satellite clock and multipath errors all off (the filter treats every pseudorange "
-     "error as white)"},
+     "iono, tropo, satellite clock and multipath errors each off, or estimated by range-error states with "
+     "the same Gauss-Markov sigma and tau and R = the tracking noise"},
     {"init from P0", "`filter.init = \"truth\"` (initial errors drawn from P0)"},
     // Jamming's C/N0-dependent tracking noise is not the filter's R.
     {"no jamming", "no jamming"},
@@ -39,9 +41,17 @@ bool same_bias(const filter::BiasProcess& a, const filter::BiasProcess& b) {
   return same(a.sigma, b.sigma) && same(a.tau, b.tau);
 }
 
-void unmodelled(const InertialSensorErrors& e, const char* what, std::vector<std::string>& why) {
+// Scale factors are modelled when the filter estimates them as random constants with the truth's
+// per-run distribution (no fixed part, the same sigma on every axis as the filter's P0).
+bool scale_factor_modelled(const InertialSensorErrors& e, const filter::ScaleFactorStates& sf) {
+  return sf.estimated && sf.process.model == filter::BiasModel::kRandomConstant && e.scale_factor.isZero() &&
+         same(e.scale_factor_sigma.minCoeff(), sf.initial_sigma) && same(e.scale_factor_sigma.maxCoeff(), sf.initial_sigma);
+}
+
+void unmodelled(const InertialSensorErrors& e, const char* what, const filter::ScaleFactorStates& sf,
+                std::vector<std::string>& why) {
   if (!e.fixed_bias.isZero()) why.push_back(fmt::format("{} fixed bias", what));
-  if (!e.scale_factor.isZero() || !e.scale_factor_sigma.isZero())
+  if ((!e.scale_factor.isZero() || !e.scale_factor_sigma.isZero()) && !scale_factor_modelled(e, sf))
     why.push_back(fmt::format("{} scale factor", what));
   if (!e.misalignment.isZero() || e.misalignment_sigma != 0.0)
     why.push_back(fmt::format("{} misalignment", what));
@@ -85,13 +95,21 @@ MatchedModel matched_model(const Scenario& s) {
                                            !same(f.initial_sigma.clock_drift, d.initial_sigma.clock_drift)))
       why.push_back("filter clock P0 differs from the receiver clock's initial distribution");
   }
-  unmodelled(s.imu.accel, "accel", why);
-  unmodelled(s.imu.gyro, "gyro", why);
+  unmodelled(s.imu.accel, "accel", f.accel_scale_factor, why);
+  unmodelled(s.imu.gyro, "gyro", f.gyro_scale_factor, why);
   if (!s.imu.gyro_g_sensitivity.isZero() || s.imu.gyro_g_sensitivity_sigma != 0.0)
     why.push_back("gyro g-sensitivity");
   for (const GpsErrorSourceSpec& spec : kGpsErrorSources) {
     const GaussMarkovConfig& g = s.gnss.error(spec.id);
-    if (g.enabled && g.sigma > 0.0) why.push_back(fmt::format("correlated GPS error ({}) treated as white", spec.key));
+    if (!(g.enabled && g.sigma > 0.0)) continue;
+    // Modelled by range-error states with the same process (and R the tracking noise alone).
+    const GaussMarkovConfig& m = f.range_errors.sources[static_cast<std::size_t>(spec.id)];
+    if (f.range_errors.estimated && m.enabled && same(m.sigma, g.sigma) && same(m.tau, g.tau)) {
+      if (f.measurement_sigma != filter::MeasurementSigma::kTracking && s.gnss.reported_sigma == ReportedSigma::kUere)
+        why.push_back(fmt::format("correlated GPS error ({}) is a state but R is not the tracking noise", spec.key));
+      continue;
+    }
+    why.push_back(fmt::format("correlated GPS error ({}) treated as white", spec.key));
   }
   if (s.init != InitMode::kTruthPlusP0) why.push_back("filter.init is not \"truth\" (initial error not drawn from P0)");
   if (s.initial_error.any()) why.push_back("[filter.initial_error] fixes initial errors (not drawn from P0)");

@@ -66,5 +66,42 @@ TEST(MatchedModel, EffectiveDifferencesAreNamed) {
   }
 }
 
+// Augmented states make the corresponding truth terms modelled: realistic GPS errors with
+// range-error states (R = tracking noise), truth scale factors with matched scale-factor states.
+TEST(MatchedModel, AugmentedStatesModelTheirTruthTerms) {
+  const std::string gnss_on = R"([imu]
+grade_file = "{GRADE}"
+[gnss]
+clock_initial_bias_sigma_m = 10
+clock_initial_drift_sigma_mps = 0.1
+{GNSS}[filter]
+coupling = "tight"
+)";
+  auto with = [&](const std::string& grade, const std::string& keys, const std::string& gnss = "") {
+    std::string t = gnss_on;
+    t.replace(t.find("{GRADE}"), 7, grade);
+    t.replace(t.find("{GNSS}"), 6, gnss);
+    return matched_model(parse_scenario_string(t + keys, "mm.toml", std::string(NAVMC_SOURCE_DIR) + "/montecarlo/grades"));
+  };
+  const MatchedModel white = with("matched-mems.toml", "");
+  EXPECT_FALSE(white.matched);
+  EXPECT_NE(white.reason.find("treated as white"), std::string::npos) << white.reason;
+  const MatchedModel range = with("matched-mems.toml", "states = [\"range_errors\"]\n");
+  EXPECT_TRUE(range.matched) << range.reason;
+  // R from a UERE-reporting receiver counts the modelled errors twice.
+  const MatchedModel uere = with("matched-mems.toml", "states = [\"range_errors\"]\nmeasurement_sigma = \"receiver\"\n",
+                                 "reported_sigma = \"uere\"\n");
+  EXPECT_FALSE(uere.matched);
+  EXPECT_NE(uere.reason.find("R is not the tracking noise"), std::string::npos) << uere.reason;
+  const MatchedModel sf17 = with("matched-mems-scale-factor.toml", "states = [\"range_errors\"]\n");
+  EXPECT_FALSE(sf17.matched);
+  EXPECT_NE(sf17.reason.find("accel scale factor"), std::string::npos) << sf17.reason;
+  const MatchedModel sf = with("matched-mems-scale-factor.toml", "states = [\"range_errors\", \"scale_factors\"]\n");
+  EXPECT_TRUE(sf.matched) << sf.reason;
+  const MatchedModel sf_small =
+      with("matched-mems-scale-factor.toml", "states = [\"range_errors\", \"scale_factors\"]\naccel_scale_factor_sigma_ppm = 30\n");
+  EXPECT_FALSE(sf_small.matched);
+}
+
 }  // namespace
 }  // namespace navmc::mc

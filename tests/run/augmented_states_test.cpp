@@ -84,5 +84,23 @@ TEST(AugmentedStates, RunEngineRunsTheAugmentedFilter) {
   EXPECT_TRUE(std::isfinite(r.records.back().nees));
 }
 
+// The README's demonstration pair: builtin-augmented.toml is the built-in scenario but for the
+// filter's optional states (and the tracking-noise R they bring).
+TEST(AugmentedStates, AugmentedBuiltinDiffersOnlyInTheFilterStates) {
+  const Scenario a = parse_scenario_file(kSource + "/montecarlo/scenarios/builtin-augmented.toml");
+  Scenario b = default_scenario();
+  EXPECT_TRUE(a.filter.range_errors.estimated && a.filter.accel_scale_factor.estimated &&
+              a.filter.gyro_scale_factor.estimated);
+  EXPECT_EQ(a.filter.measurement_sigma, filter::MeasurementSigma::kTracking);
+  b.name = a.name;
+  b.description = a.description;
+  b.filter.range_errors = a.filter.range_errors;
+  b.filter.accel_scale_factor = a.filter.accel_scale_factor;
+  b.filter.gyro_scale_factor = a.filter.gyro_scale_factor;
+  b.filter.measurement_sigma = a.filter.measurement_sigma;
+  b.source = a.source;
+  EXPECT_TRUE(a == b);
+}
+
 }  // namespace
 }  // namespace navmc
