@@ -22,6 +22,13 @@ std::optional<std::string> validate_bias(const BiasProcess& b, const std::string
   return std::nullopt;
 }
 
+std::optional<std::string> validate_scale_factor(const ScaleFactorStates& sf, const std::string& name) {
+  if (!sf.estimated) return std::nullopt;
+  if (auto m = validate_bias(sf.process, name, "-")) return m;
+  if (!finite_pos(sf.initial_sigma)) return name + ".initial_sigma must be finite and > 0 (-)";
+  return std::nullopt;
+}
+
 }  // namespace
 
 double BiasProcess::driving_psd() const {
@@ -65,6 +72,18 @@ std::optional<std::string> FilterConfig::validate() const {
     return "gate_probability must be in [0, 1) (-; 0 = gating off)";
   }
   if (covariance_interval_steps < 1) return "covariance_interval_steps must be >= 1 (IMU steps)";
+  if (auto m = validate_scale_factor(accel_scale_factor, "accel_scale_factor")) return m;
+  if (auto m = validate_scale_factor(gyro_scale_factor, "gyro_scale_factor")) return m;
+  if (range_errors.estimated) {
+    if (!finite_nonneg(range_errors.hold_s)) return "range_errors.hold_s must be finite and >= 0 (s)";
+    for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
+      const GaussMarkovConfig& g = range_errors.sources[e];
+      const std::string name = std::string("range_errors.") + kGpsErrorSources[e].key;
+      if (g.enabled && !finite_nonneg(g.sigma)) return name + ".sigma must be finite and >= 0 (m)";
+      if (g.enabled && !finite_pos(g.tau)) return name + ".tau must be finite and > 0 (s)";
+    }
+    if (range_errors.source_count() == 0) return "range_errors: no source modelled (enable one with sigma > 0)";
+  }
   return std::nullopt;
 }
 
