@@ -23,11 +23,24 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 std::optional<std::string> lincov_unsupported(const Scenario& s) {
-  // Every coupling, init mode and fixed initial error of today's filters is modelled. A filter
-  // with optional state blocks (augmented states) must be refused here, naming its key, until
-  // the eps part knows its layout (lincov.hpp, "Plugging in other filter layouts").
-  (void)s;
-  return std::nullopt;
+  // Every coupling, init mode and fixed initial error of the 15/17-state filters is modelled. The
+  // eps part does not know the augmented filter's layout yet (lincov.hpp, "Plugging in other
+  // filter layouts"): analysing such a scenario as the 17-state filter would predict the wrong
+  // filter, so it is refused, naming the blocks.
+  const filter::FilterConfig& f = s.filter;
+  if (!f.has_augmented_states()) return std::nullopt;
+  std::string blocks;
+  const auto add = [&blocks](bool on, const char* name) {
+    if (!on) return;
+    if (!blocks.empty()) blocks += ", ";
+    blocks += std::string("\"") + name + "\"";
+  };
+  add(f.accel_scale_factor.estimated, "accel_scale_factor");
+  add(f.gyro_scale_factor.estimated, "gyro_scale_factor");
+  add(f.range_errors.estimated, "range_errors");
+  return "filter.states = [" + blocks +
+         "]: LinCov models the 17-state (tight) and 15-state (loose, INS-only) filters only, not the "
+         "augmented filter's optional state blocks";
 }
 
 namespace {

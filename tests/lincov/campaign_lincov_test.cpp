@@ -73,5 +73,35 @@ TEST(CampaignLinCov, CellsCarryLinCovAndTheAnalysisComparesWithIt) {
   fs::remove_all(dir);
 }
 
+// A cell whose filter has optional state blocks (not modelled by LinCov) gets the refusal naming
+// filter.states as its LinCov group's `unsupported` reason (no verdict), and its runs still run.
+TEST(CampaignLinCov, AugmentedStatesCellIsUnsupportedAndTheCampaignGoesOn) {
+  const std::string text =
+      "name = \"lincov-aug\"\nseed = 3\nruns = 2\n[scenario]\nname = \"aug\"\n"
+      "[scenario.imu]\ngrade_file = \"../grades/matched-mems-scale-factor.toml\"\n"
+      "[scenario.trajectory]\nsource = \"segments\"\nstart_lat_deg = 52.0\nstart_lon_deg = -1.0\n"
+      "start_height_m = 1000.0\nspeed_mps = 80.0\nheading_deg = 30.0\n"
+      "[[scenario.trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 3.0\nduration_s = 10.0\n"
+      "[scenario.filter]\ncoupling = \"tight\"\nstates = [\"gyro_scale_factor\"]\n"
+      "[output]\nrecord_interval_s = 1.0\nlincov = true\ninnovations = false\n";
+  const mc::Campaign c = mc::parse_campaign_string(text, "lincov-aug.toml",
+                                                   std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
+  const fs::path dir = fs::temp_directory_path() / ("navmc_lincov_aug_campaign_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  mc::RunOptions o;
+  o.output_path = (dir / "c.h5").string();
+  o.force = true;
+  o.threads = 2;
+  ASSERT_TRUE(mc::run_campaign(c, o).complete);
+  const analysis::CampaignFile file(o.output_path);
+  ASSERT_EQ(file.cells().size(), 1u);
+  const analysis::LinCovComparison a = analysis::compare_with_lincov(file, file.cells().front(), 0.01);
+  EXPECT_TRUE(a.group);
+  EXPECT_FALSE(a.present);
+  EXPECT_NE(a.unsupported.find("filter.states = [\"gyro_scale_factor\"]"), std::string::npos) << a.unsupported;
+  EXPECT_STREQ(analysis::lincov_outcome(a), "no verdict");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace navmc
