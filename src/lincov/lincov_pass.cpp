@@ -5,6 +5,8 @@
 #include "initial_condition.hpp"
 
 #include "navmc/config/toml_table.hpp"
+#include "navmc/filter/augmented_model.hpp"
+#include "navmc/filter/augmented_tc_ekf.hpp"
 #include "navmc/filter/loosely_coupled_ekf.hpp"
 #include "navmc/filter/process_model.hpp"
 #include "navmc/filter/state_layout.hpp"
@@ -23,24 +25,13 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 std::optional<std::string> lincov_unsupported(const Scenario& s) {
-  // Every coupling, init mode and fixed initial error of the 15/17-state filters is modelled. The
-  // eps part does not know the augmented filter's layout yet (lincov.hpp, "Plugging in other
-  // filter layouts"): analysing such a scenario as the 17-state filter would predict the wrong
-  // filter, so it is refused, naming the blocks.
-  const filter::FilterConfig& f = s.filter;
-  if (!f.has_augmented_states()) return std::nullopt;
-  std::string blocks;
-  const auto add = [&blocks](bool on, const char* name) {
-    if (!on) return;
-    if (!blocks.empty()) blocks += ", ";
-    blocks += std::string("\"") + name + "\"";
-  };
-  add(f.accel_scale_factor.estimated, "accel_scale_factor");
-  add(f.gyro_scale_factor.estimated, "gyro_scale_factor");
-  add(f.range_errors.estimated, "range_errors");
-  return "filter.states = [" + blocks +
-         "]: LinCov models the 17-state (tight) and 15-state (loose, INS-only) filters only, not the "
-         "augmented filter's optional state blocks";
+  // Every coupling, init mode and fixed initial error of the 15/17-state filters and the
+  // augmented filter's scale-factor blocks are modelled. The range-error block is not (its eps
+  // part would need the filter's per-satellite slots beside the truth's r states): analysing it
+  // as the filter without that block would predict another filter, so it is refused by name.
+  if (!s.filter.range_errors.estimated) return std::nullopt;
+  return std::string("filter.states: \"range_errors\": LinCov does not model the augmented filter's ") +
+         "range-error states (the scale-factor states are modelled)";
 }
 
 namespace {
@@ -54,7 +45,8 @@ struct RangeSlot {
 class Pass {
  public:
   Pass(const Scenario& s, const NominalPass& nom, const SourceMask& mask, const EarthModel& earth, int imu_axis)
-      : s_(s), nom_(nom), mask_(mask), earth_(earth), axis_(imu_axis), truth_(detail::describe_truth(s)), nf_(truth_.n_f) {
+      : s_(s), nom_(nom), mask_(mask), earth_(earth), axis_(imu_axis), truth_(detail::describe_truth(s)), nf_(truth_.n_f),
+        nbase_(truth_.n_base), tight_(nbase_ == state::kNx) {
     for (const UComponent& u : truth_.imu)
       if (in_u(u)) u_.push_back(u);
     nu_ = static_cast<int>(u_.size());
@@ -96,7 +88,9 @@ class Pass {
   const EarthModel& earth_;
   int axis_;  // -1: all IMU axes; 0..2: only that body axis of the IMU groups
   TruthDescription truth_;
-  int nf_;
+  int nf_;     // filter states (the eps part of z)
+  int nbase_;  // recorded base states: 17 (tight) or 15 (loose, INS-only)
+  bool tight_;
   int nu_ = 0;
   std::vector<UComponent> u_;
   std::vector<RangeSlot> r_;
@@ -114,11 +108,14 @@ class Pass {
 void Pass::initialise() {
   const int n0 = nf_ + nu_;
   C_ = MatrixXd::Zero(n0, n0);
-  const state::StateCov P0 = s_.filter.initial_covariance();
+  // The augmented filter's P0 is the base P0 plus its blocks' initial sigmas.
+  const MatrixXd P0 = nf_ > nbase_ ? MatrixXd(filter::AugmentedTcEkf::initial_covariance(s_.filter))
+                                   : MatrixXd(s_.filter.initial_covariance());
   Pf_ = P0.topLeftCorner(nf_, nf_);
   const detail::FixedInitialError fix =
       detail::fixed_initial_error(s_.initial_error, nom_.epochs.front().truth, earth_);
-  const auto fixed = [&](int i) { return fix.fixed[static_cast<std::size_t>(i)]; };
+  // Only base states can be fixed (the optional blocks start from their P0 draw).
+  const auto fixed = [&](int i) { return i < state::kNx && fix.fixed[static_cast<std::size_t>(i)]; };
   // Initial estimate = truth + error drawn from P0 for position, velocity, attitude and clock;
   // a fixed component replaces its draw (the run draws all of P0, then overwrites).
   const auto block = [&](SourceGroup g, int off, int size) {
@@ -130,20 +127,18 @@ void Pass::initialise() {
   block(SourceGroup::kInitialPosition, state::kPos, 3);
   block(SourceGroup::kInitialVelocity, state::kVel, 3);
   block(SourceGroup::kInitialAttitude, state::kAtt, 3);
-  if (nf_ == state::kNx) block(SourceGroup::kInitialClock, state::kClkBias, 2);
-  // Bias estimates start at 0: eps_b(0) = -b_true(0), unless fixed: then eps_b(0) = fix and the
-  // truth bias enters eps_b only through its later dynamics (the u states). Random parts per
-  // group, then the deterministic means as one outer product (they have cross moments).
+  if (tight_) block(SourceGroup::kInitialClock, state::kClkBias, 2);
+  // Bias (and estimated scale-factor) estimates start at 0: eps_b(0) = -b_true(0), unless fixed:
+  // then eps_b(0) = fix and the truth bias enters eps_b only through its later dynamics (the u
+  // states). Random parts per group, then the deterministic means as one outer product (they
+  // have cross moments).
   m_ = VectorXd::Zero(n0);
   if (on(SourceGroup::kInitialFixed))
-    for (int i = 0; i < nf_; ++i)
+    for (int i = 0; i < nbase_; ++i)
       if (fixed(i)) m_(i) = fix.value(i);
   int slot = nf_;
   for (const UComponent& u : truth_.imu) {
-    const bool bias = u.c.kind == ImuComponentKind::kBiasConstant ||
-                      u.c.kind == ImuComponentKind::kBiasGaussMarkov ||
-                      u.c.kind == ImuComponentKind::kBiasRandomWalk;
-    const bool in_eps = bias && !fixed(u.eps_row);
+    const bool in_eps = u.estimated && !fixed(u.eps_row);
     const bool in_u = this->in_u(u);
     const double var = on_u(u) ? u.c.variance : 0.0;
     const double mean = on(SourceGroup::kDeterministicImu) ? u.c.mean : 0.0;
@@ -183,7 +178,7 @@ void Pass::lsq_initialise() {
   add_noise_states(ep0);
   const int base = n() - n_noise_;
   const int m = static_cast<int>(obs.size());
-  const bool clock = nf_ == state::kNx;
+  const bool clock = tight_;
   MatrixXd T = MatrixXd::Identity(n(), n());
   T.middleRows(state::kPos, 3).setZero();
   if (clock) T.row(state::kClkBias).setZero();
@@ -255,13 +250,14 @@ void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector
     if (on(SourceGroup::kAccelWhite) && axis_on(i)) Qc.block<3, 3>(state::kVel, state::kVel) += truth_.accel_white_psd(static_cast<int>(i)) * CC;
     if (on(SourceGroup::kGyroWhite) && axis_on(i)) Qc.block<3, 3>(state::kAtt, state::kAtt) += truth_.gyro_white_psd(static_cast<int>(i)) * CC;
   }
-  if (nf_ == state::kNx && on(SourceGroup::kReceiverClock)) {
+  if (tight_ && on(SourceGroup::kReceiverClock)) {
     Qc(state::kClkBias, state::kClkBias) = truth_.clock_sf;
     Qc(state::kClkDrift, state::kClkDrift) = truth_.clock_sg;
   }
-  // Bias driving noise w_c enters b_c with +1 and eps_b with -1.
+  // Bias driving noise w_c enters b_c with +1 and eps_b with -1 (an estimated component only: a
+  // matrix term's noise drives its u state, which reaches eps through F_fu).
   for (const UComponent& u : truth_.imu) {
-    if (!(u.c.driving_psd > 0.0) || !on_u(u)) continue;
+    if (!u.estimated || !(u.c.driving_psd > 0.0) || !on_u(u)) continue;
     Qc(u.eps_row, u.eps_row) += u.c.driving_psd;
   }
   for (int j = 0; j < nu_; ++j) {
@@ -277,17 +273,34 @@ void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector
 void Pass::propagate(const NominalInterval& iv) {
   const double T = iv.T;
   if (!(T > 0.0)) return;
-  // Filter covariance: the filter's own block-structured propagation.
-  if (nf_ == state::kNx) {
+  // Filter covariance: the filter's own propagation (block-structured for the 15/17 states; the
+  // augmented filter's F, Qc and discretisation for its optional blocks).
+  MatrixXd F;
+  if (nf_ > nbase_) {
+    filter::AugmentedLinearization lin;
+    lin.base = iv.lp;
+    // Column i of C_b_e diag(f_ib_b) is element (i, i) of sum_C_dv (nominal.hpp) over T.
+    for (int i = 0; i < 3; ++i) {
+      lin.C_diag_f.col(i) = iv.sum_C_dv.col(4 * i) / T;
+      lin.C_diag_omega.col(i) = iv.sum_C_dtheta.col(4 * i) / T;
+    }
+    const filter::AugMat Fa = filter::augmented_error_dynamics(s_.filter, earth_, truth_.offsets, lin);
+    filter::AugMat Phi, Qd;
+    filter::discretize_augmented(Fa, filter::augmented_process_noise(s_.filter, truth_.offsets), T, Phi, Qd);
+    Pf_ = Phi * Pf_ * Phi.transpose() + Qd;
+    Pf_ = 0.5 * (Pf_ + Pf_.transpose()).eval();
+    F = Fa;
+  } else if (tight_) {
     state::StateCov P = Pf_;
     filter::propagate_covariance<state::kNx>(s_.filter, earth_, iv.lp, T, P);
     Pf_ = P;
+    F = filter::error_dynamics(s_.filter, earth_, iv.lp);
   } else {
     Eigen::Matrix<double, state::kNxInertial, state::kNxInertial> P = Pf_;
     filter::propagate_covariance<state::kNxInertial>(s_.filter, earth_, iv.lp, T, P);
     Pf_ = P;
+    F = filter::error_dynamics(s_.filter, earth_, iv.lp).topLeftCorner(nf_, nf_);
   }
-  const MatrixXd F = filter::error_dynamics(s_.filter, earth_, iv.lp).topLeftCorner(nf_, nf_);
   const MatrixXd FT = F * T;
   const MatrixXd Phi_f = MatrixXd::Identity(nf_, nf_) + FT + 0.5 * FT * FT;
   // F_fu and the u dynamics.
@@ -297,10 +310,11 @@ void Pass::propagate(const NominalInterval& iv) {
     const UComponent& u = u_[static_cast<std::size_t>(j)];
     beta(j) = u.c.beta;
     d(j) = std::exp(-u.c.beta * T);
+    if (u.estimated) {
+      F_fu(u.eps_row, j) = u.coupling;
+      continue;
+    }
     switch (u.c.kind) {
-      case ImuComponentKind::kBiasConstant:
-      case ImuComponentKind::kBiasGaussMarkov:
-      case ImuComponentKind::kBiasRandomWalk: F_fu(u.eps_row, j) = u.coupling; break;
       case ImuComponentKind::kGSensitivity:
         F_fu.block<3, 1>(state::kAtt, j) = -iv.sum_C_dv.col(3 * u.c.row + u.c.col) / T;
         break;
@@ -478,7 +492,7 @@ void Pass::tight_update(const NominalEpoch& ep) {
     const int nj = noise + 2 * static_cast<int>(j);
     const filter::SatellitePrediction p = filter::predict_satellite(sat.obs, ep.truth, no_clock);
     h.setZero();
-    h.head(nf_) = p.H_pseudorange.transpose();
+    h.head(state::kNx) = p.H_pseudorange.transpose();  // optional blocks: H columns 0
     // z = h(x_hat) - rho contains -(sign F sigma x) of every correlated source.
     for (std::size_t k = 0; k < r_.size(); ++k)
       if (r_[k].prn == sat.obs.prn)
@@ -489,7 +503,7 @@ void Pass::tight_update(const NominalEpoch& ep) {
     scalar_update(h, Rf, noise < 0 && track ? sat.tracking_var_rho : 0.0);
     if (rate) {
       h.setZero();
-      h.head(nf_) = p.H_pseudorange_rate.transpose();
+      h.head(state::kNx) = p.H_pseudorange_rate.transpose();
       const double Rr = sf.pseudorange_rate * sf.pseudorange_rate * s_.filter.pseudorange_rate_variance_scale;
       if (noise >= 0) h(nj + 1) = -1.0;
       scalar_update(h, Rr, noise < 0 && track ? sat.tracking_var_rate : 0.0);
@@ -503,7 +517,7 @@ void Pass::tight_update(const NominalEpoch& ep) {
 
 LinCovResult Pass::run() {
   LinCovResult res;
-  res.n_states = nf_;
+  res.n_states = nbase_;
   for (std::size_t i = 0; i < nom_.epochs.size(); ++i) {
     const NominalEpoch& ep = nom_.epochs[i];
     propagate(ep.interval);
@@ -513,9 +527,10 @@ LinCovResult Pass::run() {
       LinCovRecord r;
       r.t = ep.t;
       r.epoch = i;
-      r.error_moment = C_.topLeftCorner(nf_, nf_);
-      r.error_mean = m_.head(nf_);
-      r.filter_covariance = Pf_;
+      // The base states, as the run engine records the augmented filter.
+      r.error_moment = C_.topLeftCorner(nbase_, nbase_);
+      r.error_mean = m_.head(nbase_);
+      r.filter_covariance = Pf_.topLeftCorner(nbase_, nbase_);
       res.records.push_back(std::move(r));
     }
   }

@@ -41,7 +41,9 @@ SourceGroup gps_group(std::size_t source) {
 
 TruthDescription describe_truth(const Scenario& s) {
   TruthDescription d;
-  d.n_f = s.coupling == Coupling::kTight ? state::kNx : state::kNxInertial;
+  d.n_base = s.coupling == Coupling::kTight ? state::kNx : state::kNxInertial;
+  d.offsets = filter::AugmentedOffsets::of(s.filter);
+  d.n_f = d.n_base == state::kNx ? d.offsets.n : d.n_base;
   const double beta_a = s.filter.accel_bias.beta();
   const double beta_g = s.filter.gyro_bias.beta();
   for (const ImuComponent& c : imu_linear_components(s.imu)) {
@@ -49,11 +51,18 @@ TruthDescription describe_truth(const Scenario& s) {
     u.c = c;
     u.random_group = random_group_of(c);
     const bool accel = c.triad == ImuTriad::kAccel;
-    if (is_bias(c.kind)) {
-      u.eps_row = (accel ? state::kBa : state::kBg) + c.row;
-      u.coupling = c.beta - (accel ? beta_a : beta_g);
-      // A bias component that decays exactly like the filter's estimate drops out of the eps
-      // dynamics: its initial value and noise go straight into eps_b.
+    // A scale factor the filter estimates is a state of eps like a bias (ds = s_hat - s); its
+    // truth dynamics enter eps through the filter's own column -C diag(f) (or +C diag(omega)).
+    const int sf_block = c.kind == ImuComponentKind::kScaleFactor ? (accel ? d.offsets.accel_sf : d.offsets.gyro_sf) : -1;
+    if (is_bias(c.kind) || sf_block >= 0) {
+      const filter::FilterConfig& f = s.filter;
+      const double beta_f = sf_block >= 0 ? (accel ? f.accel_scale_factor : f.gyro_scale_factor).process.beta()
+                                          : (accel ? beta_a : beta_g);
+      u.estimated = true;
+      u.eps_row = (sf_block >= 0 ? sf_block : (accel ? state::kBa : state::kBg)) + c.row;
+      u.coupling = c.beta - beta_f;
+      // A component that decays exactly like the filter's estimate drops out of the eps
+      // dynamics: its initial value and noise go straight into its eps state.
       u.kept = u.coupling != 0.0;
     } else {
       u.eps_row = accel && c.kind != ImuComponentKind::kGSensitivity ? state::kVel : state::kAtt;

@@ -39,4 +39,6 @@ add_test(NAME lincov_cli_augmented_states
                  $<TARGET_FILE:navmc> "${PROJECT_SOURCE_DIR}/tests/data/lincov-augmented-states.toml"
                  "${CMAKE_CURRENT_BINARY_DIR}/augmented-states.h5")
 set_tests_properties(lincov_cli_augmented_states PROPERTIES LABELS cli TIMEOUT 60
-                     PASS_REGULAR_EXPRESSION "filter.states = \\[\"accel_scale_factor\", \"gyro_scale_factor\", \"range_errors\"\\]: LinCov.*exit code 2")
+                     PASS_REGULAR_EXPRESSION "filter.states: \"range_errors\": LinCov does not model.*exit code 2")
+add_navmc_test(NAME lincov_scale_factor_test SOURCES scale_factor_test.cpp LABELS consistency
+               LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)

@@ -73,7 +73,7 @@ TEST(CampaignLinCov, CellsCarryLinCovAndTheAnalysisComparesWithIt) {
   fs::remove_all(dir);
 }
 
-// A cell whose filter has optional state blocks (not modelled by LinCov) gets the refusal naming
+// A cell whose filter has range-error states (not modelled by LinCov) gets the refusal naming
 // filter.states as its LinCov group's `unsupported` reason (no verdict), and its runs still run.
 TEST(CampaignLinCov, AugmentedStatesCellIsUnsupportedAndTheCampaignGoesOn) {
   const std::string text =
@@ -82,7 +82,7 @@ TEST(CampaignLinCov, AugmentedStatesCellIsUnsupportedAndTheCampaignGoesOn) {
       "[scenario.trajectory]\nsource = \"segments\"\nstart_lat_deg = 52.0\nstart_lon_deg = -1.0\n"
       "start_height_m = 1000.0\nspeed_mps = 80.0\nheading_deg = 30.0\n"
       "[[scenario.trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 3.0\nduration_s = 10.0\n"
-      "[scenario.filter]\ncoupling = \"tight\"\nstates = [\"gyro_scale_factor\"]\n"
+      "[scenario.filter]\ncoupling = \"tight\"\nstates = [\"range_errors\"]\n"
       "[output]\nrecord_interval_s = 1.0\nlincov = true\ninnovations = false\n";
   const mc::Campaign c = mc::parse_campaign_string(text, "lincov-aug.toml",
                                                    std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
@@ -98,7 +98,7 @@ TEST(CampaignLinCov, AugmentedStatesCellIsUnsupportedAndTheCampaignGoesOn) {
   const analysis::LinCovComparison a = analysis::compare_with_lincov(file, file.cells().front(), 0.01);
   EXPECT_TRUE(a.group);
   EXPECT_FALSE(a.present);
-  EXPECT_NE(a.unsupported.find("filter.states = [\"gyro_scale_factor\"]"), std::string::npos) << a.unsupported;
+  EXPECT_NE(a.unsupported.find("filter.states: \"range_errors\""), std::string::npos) << a.unsupported;
   EXPECT_STREQ(analysis::lincov_outcome(a), "no verdict");
   fs::remove_all(dir);
 }

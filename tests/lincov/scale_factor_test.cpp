@@ -1,0 +1,79 @@
+// LinCov of the augmented filter with scale-factor states (ctest label `consistency`). The truth
+// IMU (montecarlo/grades/matched-mems-scale-factor.toml) draws 3000 ppm accel and gyro scale
+// factors per run, and the filter estimates them with a matched P0 (random constant): the model
+// is matched, so LinCov's true-error moment equals the filter's own covariance at every epoch;
+// a seeded ensemble of N = 40 runs of the augmented filter has every NED RMS within its
+// chi-square band around LinCov (family-wise alpha 1 %, Bonferroni over epochs x 9
+// components). Negative control: the 17-state filter on the same truth ignores the scale
+// factors, and LinCov's true error then differs from its sigma.
+#include <gtest/gtest.h>
+
+#include "lincov_test_util.hpp"
+
+#include <string>
+
+namespace navmc::lincov {
+namespace {
+
+constexpr int kRuns = 40;
+constexpr double kAlpha = 0.01;
+
+// A 60 s flight with turns (the scale factors become observable through the turn rate and the
+// specific force) on white GPS errors.
+Scenario scenario(const std::string& states) {
+  const std::string text =
+      "name = \"lincov-sf\"\nseed = 11\n[imu]\nrate_hz = 100\ngrade_file = \"matched-mems-scale-factor.toml\"\n"
+      "[trajectory]\nstart_lat_deg = 48\nstart_lon_deg = 11\nstart_height_m = 800\nspeed_mps = 80\n"
+      "heading_deg = 10\n[[trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 6\nduration_s = 30\n"
+      "[[trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = -6\nduration_s = 30\n"
+      "[gnss]\ngps_rate_hz = 1\niono = false\ntropo = false\nsat_clock = false\nmultipath = false\n"
+      "tracking_noise_model = \"constant\"\ncode_sigma_m = 1.0\nrate_sigma_mps = 0.05\n"
+      "[record]\nevery_n_gps_epochs = 1\n[filter]\ncoupling = \"tight\"\n" + states;
+  return parse_scenario_string(text, "lincov-sf.toml", std::string(NAVMC_SOURCE_DIR) + "/montecarlo/grades");
+}
+
+double worst_rms_vs_sigma(const LinCovResult& lc) {
+  double worst = 0.0;
+  for (const LinCovRecord& r : lc.records)
+    for (int i = 0; i < lc.n_states; ++i) {
+      const double rms = std::sqrt(r.error_moment(i, i));
+      const double sigma = std::sqrt(r.filter_covariance(i, i));
+      worst = std::max(worst, std::abs(rms - sigma) / sigma);
+    }
+  return worst;
+}
+
+TEST(LinCovScaleFactors, MatchedTrueErrorMomentEqualsFilterCovarianceAtEveryEpoch) {
+  const PreparedScenario prep = prepare_scenario(scenario("states = [\"scale_factors\"]\n"));
+  ASSERT_FALSE(lincov_unsupported(prep.scenario).has_value());
+  const NominalPass nom = build_nominal(prep);
+  const LinCovResult lc = run_lincov(prep.scenario, nom);
+  ASSERT_EQ(lc.n_states, 17);  // recorded by the base states, as the run engine records
+  ASSERT_GT(lc.records.size(), 50u);
+  const double worst = worst_rms_vs_sigma(lc);
+  std::printf("scale factors, matched: worst |LinCov RMS - filter sigma| / sigma = %.3e over %zu epochs\n", worst,
+              lc.records.size());
+  EXPECT_LT(worst, 1e-6);
+  // Without the states the same truth is a mismatch (the control that the SF terms matter).
+  const PreparedScenario plain = prepare_scenario(scenario(""));
+  const LinCovResult lp = run_lincov(plain.scenario, build_nominal(plain));
+  const double worst_plain = worst_rms_vs_sigma(lp);
+  std::printf("scale factors, 17-state filter: worst relative difference %.3e\n", worst_plain);
+  EXPECT_GT(worst_plain, 0.1);
+}
+
+TEST(LinCovScaleFactors, EnsembleRmsWithinItsBandAroundLinCov) {
+  const PreparedScenario prep = prepare_scenario(scenario("states = [\"scale_factors\"]\n"));
+  const NominalPass nom = build_nominal(prep);
+  const LinCovResult lc = run_lincov(prep.scenario, nom);
+  const testing::EnsembleRms mc = testing::ensemble_rms(prep, kRuns);
+  ASSERT_EQ(mc.t.size(), lc.records.size()) << "no verdict: a run failed or records differ";
+  for (std::size_t k = 0; k < mc.t.size(); ++k) ASSERT_DOUBLE_EQ(mc.t[k], lc.records[k].t);
+  const testing::BandCheck b = testing::band_check(mc, testing::predicted_rms(lc, nom, false), kAlpha);
+  testing::print("scale factors, ensemble vs LinCov", b);
+  EXPECT_GT(b.tests, 0);
+  EXPECT_EQ(b.outside, 0);
+}
+
+}  // namespace
+}  // namespace navmc::lincov
