@@ -89,7 +89,10 @@ void add_run_command(CLI::App& app, CommandAction& action) {
       "with code 2. OUT.h5 can be read meanwhile in SWMR mode (h5py: swmr=True). Ctrl-C/SIGTERM\n"
       "close it as 'interrupted'; --resume continues it with bitwise the same results.\n"
       "Exit codes: 0 complete and every run ok, 3 complete with diverged/failed runs, 2 bad input or\n"
-      "file in use (nothing written), 1 runtime error, 130/143 stopped by SIGINT/SIGTERM.");
+      "file in use (nothing written), 1 runtime error, 130/143 stopped by SIGINT/SIGTERM.\n"
+      "Record cost: `[record] every_n_imu_steps = 1` (IMU-rate records, for short runs) at 100 Hz\n"
+      "takes about @NOCOV@ kB per run-second uncompressed in store = \"full\" (@COV@ kB with full_covariance);\n"
+      "the header before the runs gives the campaign's estimate.");
   sub->callback([opt, runs, &action] {
     const bool runs_given = runs->count() > 0;
     action = [opt, runs_given] {

@@ -252,6 +252,8 @@ Scenario apply_cell_factors(const Campaign& c, const std::vector<int>& level) {
   if (const FactorLevel* l = lv(FactorId::kQScale)) apply_q_scale(s, l->number);
 
   const OutputOptions& o = c.output;
+  // The campaign's record interval replaces the scenario's, IMU-step records included.
+  if (o.every_n_gps_epochs || o.record_interval) s.record.every_n_imu_steps = 0;
   if (o.every_n_gps_epochs) s.record.every_n_gps_epochs = *o.every_n_gps_epochs;
   if (o.record_interval) {
     const double n = *o.record_interval * s.gnss.rate_hz;

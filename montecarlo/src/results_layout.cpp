@@ -217,7 +217,12 @@ void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   schema::put(g, a::kImuRateHz, s.imu_rate_hz);
   schema::put(g, a::kGpsRateHz, s.gnss.rate_hz);
   schema::put(g, a::kEveryNGpsEpochs, static_cast<std::int64_t>(s.record.every_n_gps_epochs));
-  schema::put(g, a::kRecordIntervalS, s.record.every_n_gps_epochs / s.gnss.rate_hz);
+  if (s.record.every_n_imu_steps > 0) {
+    schema::put(g, a::kRecordIntervalS, s.record.every_n_imu_steps / s.imu_rate_hz);
+    schema::put(g, a::kEveryNImuSteps, static_cast<std::int64_t>(s.record.every_n_imu_steps));
+  } else {
+    schema::put(g, a::kRecordIntervalS, s.record.every_n_gps_epochs / s.gnss.rate_hz);
+  }
   schema::put(g, a::kFullCovariance,
               static_cast<std::int64_t>(c.store == StoreMode::kFull && s.record.full_covariance));
   schema::put(g, a::kRScale, s.filter.pseudorange_variance_scale);

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace navmc::mc {
 namespace {
@@ -44,6 +45,25 @@ std::uint64_t element_bytes(schema::Element e) {
   return 8;
 }
 
+// Records per run, and how many of them fall on GPS epochs (only those carry innovations): every
+// N-th GPS epoch or every N-th IMU step from t = 0 (the extra record at an unaligned end is
+// neglected).
+struct RecordCount {
+  double all = 0.0;
+  double at_gps = 0.0;
+};
+RecordCount record_epochs_per_run(const Scenario& s, double duration) {
+  if (s.record.every_n_imu_steps <= 0) {
+    const double e = std::floor(duration * s.gnss.rate_hz / s.record.every_n_gps_epochs + 1e-9) + 1.0;
+    return {e, e};
+  }
+  const long long n = s.record.every_n_imu_steps;
+  const long long per_gps = std::max(1LL, std::llround(s.imu_rate_hz / s.gnss.rate_hz));
+  const double steps = std::floor(duration * s.imu_rate_hz + 1e-9);
+  return {std::floor(steps / static_cast<double>(n) + 1e-9) + 1.0,
+          std::floor(steps / static_cast<double>(std::lcm(n, per_gps)) + 1e-9) + 1.0};
+}
+
 bool stored(const schema::DatasetDef& d, const Campaign& c, const Cell& cell, std::uint64_t showcase_runs) {
   using schema::Presence;
   const bool full = c.store == StoreMode::kFull;
@@ -70,8 +90,9 @@ SizeEstimate estimate_output_size(const Campaign& campaign, const std::vector<do
     const Cell& cell = campaign.cells[i];
     const Scenario& s = cell.scenario;
     const double duration = i < cell_duration_s.size() ? std::max(0.0, cell_duration_s[i]) : 0.0;
-    // A record every every_n GPS epochs from t = 0, and at the end.
-    const double epochs = std::floor(duration * s.gnss.rate_hz / s.record.every_n_gps_epochs + 1e-9) + 1.0;
+    // A record every every_n GPS epochs (or IMU steps) from t = 0, and at the end.
+    const RecordCount rc = record_epochs_per_run(s, duration);
+    const double epochs = rc.all;
     e.record_epochs += static_cast<std::uint64_t>(epochs) * runs;
     schema::CellExtent x;
     x.runs = runs;
@@ -81,7 +102,7 @@ SizeEstimate estimate_output_size(const Campaign& campaign, const std::vector<do
       if (!stored(d, campaign, cell, showcase)) continue;
       if (d.shape == schema::Shape::kInnovations) {
         const double rows = s.coupling == Coupling::kTight ? kInnovationRowsPerEpochTight : kInnovationRowsPerEpochLoose;
-        innovation_bytes += rows * epochs * static_cast<double>(runs) * static_cast<double>(element_bytes(d.element));
+        innovation_bytes += rows * rc.at_gps * static_cast<double>(runs) * static_cast<double>(element_bytes(d.element));
         continue;
       }
       double n = 1.0;

@@ -26,7 +26,8 @@ std::optional<std::string> lincov_unsupported(const Scenario& s) {
   // Every coupling, init mode and fixed initial error of today's filters is modelled. A filter
   // with optional state blocks (augmented states) must be refused here, naming its key, until
   // the eps part knows its layout (lincov.hpp, "Plugging in other filter layouts").
-  (void)s;
+  if (s.record.every_n_imu_steps > 0)
+    return "record.every_n_imu_steps: LinCov records at GPS epochs only (use record.every_n_gps_epochs)";
   return std::nullopt;
 }
 

@@ -41,6 +41,12 @@ std::optional<std::string> Scenario::validate() const {
   if (auto m = gnss.validate_for_imu_rate(imu_rate_hz)) return "gnss: " + *m;
   if (auto m = filter.validate()) return "filter: " + *m;
   if (record.every_n_gps_epochs < 1) return "record.every_n_gps_epochs must be >= 1";
+  if (record.every_n_imu_steps < 0) return "record.every_n_imu_steps must be >= 1 (0 = GPS-rate records)";
+  // With P propagated every N steps only, P between GPS epochs lags the state it would be
+  // recorded with.
+  if (record.every_n_imu_steps > 0 && filter.covariance_interval_steps != 1)
+    return "record.every_n_imu_steps needs filter.covariance_interval_steps = 1 (P is otherwise "
+           "not current between GPS epochs)";
   if (!(record.large_error_position > 0.0))
     return "record.large_error_position_m must be > 0 (m)";
   switch (trajectory.source) {

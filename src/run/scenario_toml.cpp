@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace navmc {
@@ -121,6 +122,14 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
     s.record.every_n_gps_epochs =
         static_cast<int>(r->get_int("every_n_gps_epochs", s.record.every_n_gps_epochs));
     if (s.record.every_n_gps_epochs < 1) r->fail("every_n_gps_epochs", "must be >= 1");
+    if (r->has("every_n_imu_steps")) {
+      if (r->has("every_n_gps_epochs"))
+        r->fail("every_n_imu_steps", "give either every_n_imu_steps or every_n_gps_epochs, not both");
+      const long long n = r->get_int("every_n_imu_steps");
+      if (n < 1 || n > std::numeric_limits<int>::max())
+        r->fail("every_n_imu_steps", "must be an integer >= 1 (IMU steps; 1 = every IMU sample)");
+      s.record.every_n_imu_steps = static_cast<int>(n);
+    }
     s.record.full_covariance = r->get_bool("full_covariance", s.record.full_covariance);
     if (r->has("divergence_position_error_m"))
       r->fail("divergence_position_error_m",

@@ -227,6 +227,58 @@ NavComponents nav_components(const EarthModel& earth, const NavState& x, const I
   return c;
 }
 
+// One record of the state after the epoch's update (an empty `upd` between GPS epochs: no NIS, no
+// innovations); `ns` and `events` are the last GPS epoch's. False (and `res` marked diverged) when
+// the error or P is not finite or P not positive definite.
+bool append_record(const Navigator& nav, const EarthModel& earth, const NavState& x, const InertialBiases& b_true,
+                   const ClockState& c_true, const filter::UpdateResult& upd, int ns, std::uint32_t events,
+                   bool full_covariance, RunResult& res) {
+  const int n = res.n_states;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
+  const StateCov P = nav.P();
+  if (n == 15) e.tail<2>().setConstant(nan);
+  // The filters factorise P after every update themselves; the full positive-definiteness
+  // test here matters for INS-only (no updates), at the record epochs, where NEES
+  // factorises P anyway (at every GPS epoch it cost ~5 % of a run).
+  const filter::FilterHealth h = filter::assess_estimation_error(e.head(n), P.topLeftCorner(n, n), true);
+  if (!h.ok()) {
+    res.status = RunStatus::kDiverged;
+    res.reason = h.reason;
+    return false;
+  }
+  EpochRecord r;
+  r.t = x.t;
+  r.error = e;
+  r.sigma = P.diagonal().cwiseSqrt();
+  r.nees = filter::nees(e.head(n), P.topLeftCorner(n, n)).value_or(nan);
+  r.nees_dof = n;
+  for (int b = 0; b < kNeesBlocks; ++b) {
+    const int off = state::kStateBlocks[static_cast<std::size_t>(b)].offset;
+    const int size = state::kStateBlocks[static_cast<std::size_t>(b)].size;
+    r.block_nees[static_cast<std::size_t>(b)] =
+        off + size <= n ? filter::block_nees(e.head(n), P.topLeftCorner(n, n), off, size).value_or(nan) : nan;
+  }
+  r.nis = upd.nis;
+  r.nis_dof = upd.n_accepted;
+  r.n_satellites = ns;
+  r.n_rejected = upd.n_rejected;
+  r.events = events;
+  const Geodetic g = earth.ecef_to_geodetic(x.r_eb_e);
+  const Eigen::Matrix3d C_n_e = EarthModel::C_n_e(g.lat, g.lon);
+  r.pos_error_ned = C_n_e.transpose() * e.segment<3>(state::kPos);
+  r.vel_error_ned = C_n_e.transpose() * e.segment<3>(state::kVel);
+  r.att_error_rpy_deg = attitude_error_rpy_deg(C_n_e, nav.nav(), x);
+  r.att_error_ned_deg = C_n_e.transpose() * e.segment<3>(state::kAtt) / units::kDeg;
+  r.innovations.reserve(upd.scalars.size());
+  for (const auto& s : upd.scalars) r.innovations.push_back({s.prn, s.kind, static_cast<float>(s.normalized), s.accepted});
+  r.truth_states = nav_components(earth, x, b_true, c_true, true);
+  r.estimate_states = nav_components(earth, nav.nav(), nav.biases(), nav.clock(), n == state::kNx);
+  res.records.push_back(std::move(r));
+  if (full_covariance) res.covariances.push_back(P);
+  return true;
+}
+
 }  // namespace
 
 RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
@@ -271,15 +323,14 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
     }
     Navigator nav(sc, earth, nav0, b0, clock0, P0);
     res.n_states = nav.n_states();
-    const int n = res.n_states;
 
     const std::size_t n_imu = truth.imu.size();
     const int per_gps = prep.imu_per_gps;
+    const auto imu_every = static_cast<std::size_t>(sc.record.every_n_imu_steps);  // 0: GPS-rate records
     long long sat_sum = 0;
     WhitenessTracker whiteness;  // fixed storage, allocated once per run
     GpsDenialWindow denial;
     res.min_satellites = std::numeric_limits<int>::max();
-    const double nan = std::numeric_limits<double>::quiet_NaN();
 
     for (std::size_t k = 0;; ++k) {
       // GPS epoch at IMU sample k (k = 0 is the initial epoch).
@@ -320,58 +371,28 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
         // record epochs nothing else is tested: the filter's own health check already guarantees a
         // finite state and covariance there, and the full error (attitude logarithm, copy of P) is
         // needed only where it is recorded.
-        const bool record_now = gps_k % sc.record.every_n_gps_epochs == 0 || k == n_imu;
+        const bool record_now =
+            (imu_every > 0 ? k % imu_every == 0 : gps_k % sc.record.every_n_gps_epochs == 0) || k == n_imu;
         if (!res.large_error && (nav.nav().r_eb_e - x.r_eb_e).norm() > sc.record.large_error_position) {
           res.large_error = true;
           res.large_error_time = x.t;
         }
         if (record_now) {
-          const InertialBiases b_true{imu.accel_bias(), imu.gyro_bias()};
           const ClockState c_true{epoch_truth.clock_bias, epoch_truth.clock_drift};
-          StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
-          const StateCov P = nav.P();
-          if (n == 15) e.tail<2>().setConstant(nan);
-          // The filters factorise P after every update themselves; the full positive-definiteness
-          // test here matters for INS-only (no updates), at the record epochs, where NEES
-          // factorises P anyway (at every GPS epoch it cost ~5 % of a run).
-          const filter::FilterHealth h = filter::assess_estimation_error(e.head(n), P.topLeftCorner(n, n), true);
-          if (!h.ok()) {
-            res.status = RunStatus::kDiverged;
-            res.reason = h.reason;
+          if (!append_record(nav, earth, x, {imu.accel_bias(), imu.gyro_bias()}, c_true, upd, ns, epoch.events,
+                             sc.record.full_covariance, res))
             break;
-          }
-          EpochRecord r;
-          r.t = x.t;
-          r.error = e;
-          r.sigma = P.diagonal().cwiseSqrt();
-          r.nees = filter::nees(e.head(n), P.topLeftCorner(n, n)).value_or(nan);
-          r.nees_dof = n;
-          for (int b = 0; b < kNeesBlocks; ++b) {
-            const int off = state::kStateBlocks[static_cast<std::size_t>(b)].offset;
-            const int size = state::kStateBlocks[static_cast<std::size_t>(b)].size;
-            r.block_nees[static_cast<std::size_t>(b)] =
-                off + size <= n ? filter::block_nees(e.head(n), P.topLeftCorner(n, n), off, size).value_or(nan)
-                                : nan;
-          }
-          r.nis = upd.nis;
-          r.nis_dof = upd.n_accepted;
-          r.n_satellites = ns;
-          r.n_rejected = upd.n_rejected;
-          r.events = epoch.events;
-          const Geodetic g = earth.ecef_to_geodetic(x.r_eb_e);
-          const Eigen::Matrix3d C_n_e = EarthModel::C_n_e(g.lat, g.lon);
-          r.pos_error_ned = C_n_e.transpose() * e.segment<3>(state::kPos);
-          r.vel_error_ned = C_n_e.transpose() * e.segment<3>(state::kVel);
-          r.att_error_rpy_deg = attitude_error_rpy_deg(C_n_e, nav.nav(), x);
-          r.att_error_ned_deg = C_n_e.transpose() * e.segment<3>(state::kAtt) / units::kDeg;
-          r.innovations.reserve(upd.scalars.size());
-          for (const auto& s : upd.scalars)
-            r.innovations.push_back({s.prn, s.kind, static_cast<float>(s.normalized), s.accepted});
-          r.truth_states = nav_components(earth, x, b_true, c_true, true);
-          r.estimate_states = nav_components(earth, nav.nav(), nav.biases(), nav.clock(), n == state::kNx);
-          res.records.push_back(std::move(r));
-          if (sc.record.full_covariance) res.covariances.push_back(P);
         }
+      } else if (imu_every > 0 && (k % imu_every == 0 || k == n_imu)) {
+        // Between GPS epochs the receiver clock is not simulated: its truth is the last epoch's
+        // propagated deterministically (montecarlo/SCHEMA.md, "IMU-rate records"); drawing its
+        // random walk here would shift every later draw of the clock stream.
+        const NavState& x = truth.states[k];
+        const double dt = x.t - truth.states[k - k % static_cast<std::size_t>(per_gps)].t;
+        const ClockState c_true{epoch_truth.clock_bias + epoch_truth.clock_drift * dt, epoch_truth.clock_drift};
+        if (!append_record(nav, earth, x, {imu.accel_bias(), imu.gyro_bias()}, c_true, filter::UpdateResult{},
+                           static_cast<int>(epoch.sats.size()), epoch.events, sc.record.full_covariance, res))
+          break;
       }
       if (k == n_imu) break;
       nav.propagate(imu.measure(truth.imu[k]));

@@ -12,10 +12,12 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace navmc::mc {
 namespace {
@@ -70,6 +72,9 @@ TEST(SizeEstimate, TheRefusalBoundNeverExceedsTheRealSize) {
       {"[output]", "[output]\ncompression_level = 0"},
       {"[output]", "[output]\ncompression_level = 9"},
       {"runs = 4", "runs = 12"},
+      // IMU-step records (400 per run, a quarter without innovations).
+      {"[output]\nrecord_interval_s = 1.0\nfull_covariance = true",
+       "[scenario.record]\nevery_n_imu_steps = 5\n[output]\nfull_covariance = false"},
   };
   int k = 0;
   for (const auto& [from, to] : edits) {
@@ -96,6 +101,40 @@ TEST(SizeEstimate, TheRefusalBoundNeverExceedsTheRealSize) {
                 static_cast<unsigned long long>(est.uncompressed_bytes), static_cast<unsigned long long>(real),
                 static_cast<double>(est.uncompressed_bytes) / static_cast<double>(real));
   }
+}
+
+// Records at every 10th IMU step of a 100 Hz IMU with 10 Hz GPS are the GPS-rate records: the same
+// estimate to the byte. At every step: 10x the records, the innovations of the GPS epochs only.
+TEST(SizeEstimate, ImuStepRecordsCountAsTheirEpochs) {
+  const std::string no_override = "[output]\nrecord_interval_s = 1.0\nfull_covariance = true";
+  const auto with_record = [&](const std::string& record, const std::string& output = "full_covariance = true") {
+    return variant(no_override, "[scenario.record]\n" + record + "\n[output]\n" + output);
+  };
+  const Campaign gps = with_record("every_n_gps_epochs = 1");
+  const Campaign imu10 = with_record("every_n_imu_steps = 10");
+  const Campaign imu1 = with_record("every_n_imu_steps = 1");
+  ASSERT_EQ(imu1.cells.at(0).scenario.record.every_n_imu_steps, 1);
+  const std::vector<double> durations = preflight_campaign(gps);
+  const SizeEstimate e_gps = estimate_output_size(gps, durations);
+  const SizeEstimate e10 = estimate_output_size(imu10, durations);
+  const SizeEstimate e1 = estimate_output_size(imu1, durations);
+  EXPECT_EQ(e10.uncompressed_bytes, e_gps.uncompressed_bytes);
+  EXPECT_EQ(e10.record_epochs, e_gps.record_epochs);
+  const std::uint64_t runs_x_cells = static_cast<std::uint64_t>(gps.runs) * gps.cells.size();
+  EXPECT_EQ(e_gps.record_epochs, runs_x_cells * (40 * 10 + 1));  // 40 s flights
+  EXPECT_EQ(e1.record_epochs, runs_x_cells * (40 * 100 + 1));
+  EXPECT_LT(e1.uncompressed_bytes, 10 * e_gps.uncompressed_bytes);  // innovations only at GPS epochs
+  EXPECT_GT(e1.uncompressed_bytes, 5 * e_gps.uncompressed_bytes);
+  // The per-run-second cost quoted in `navmc run --help` and README.md ([record]): runs that are
+  // not showcase runs (trajectory_runs = 0), tight coupling cells only would differ little.
+  const double run_seconds = 40.0 * static_cast<double>(runs_x_cells);
+  const auto per_run_second_kb = [&](const std::string& output) {
+    const Campaign c = with_record("every_n_imu_steps = 1", output + "\ntrajectory_runs = 0");
+    const SizeEstimate e = estimate_output_size(c, durations);
+    return static_cast<double>(e.uncompressed_bytes) / run_seconds / 1e3;
+  };
+  std::printf("IMU-rate records at 100 Hz, uncompressed kB per run-second: %.1f with covariance, %.1f without\n",
+              per_run_second_kb("full_covariance = true"), per_run_second_kb("full_covariance = false"));
 }
 
 }  // namespace

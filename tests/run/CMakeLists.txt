@@ -6,3 +6,4 @@ add_navmc_test(NAME run_free_inertial_test SOURCES free_inertial_test.cpp TIMEOU
 add_navmc_test(NAME run_filter_model_test SOURCES filter_model_test.cpp)
 add_navmc_test(NAME run_initial_error_test SOURCES initial_error_test.cpp)
 add_navmc_test(NAME run_att_error_ned_test SOURCES att_error_ned_test.cpp)
+add_navmc_test(NAME run_imu_rate_record_test SOURCES imu_rate_record_test.cpp)

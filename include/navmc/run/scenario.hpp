@@ -72,6 +72,11 @@ struct InitialErrorSpec {
 /// What a run stores per recorded epoch.
 struct RecordOptions {
   int every_n_gps_epochs = 10;   ///< key `record.every_n_gps_epochs`: decimation (10 = 1 Hz at 10 Hz GPS)
+  /// key `record.every_n_imu_steps` (>= 1; 0 = off): record every n-th IMU step instead of every
+  /// n-th GPS epoch (1 = the IMU rate), for short runs. Exclusive with `every_n_gps_epochs` in a
+  /// file; when set, `every_n_gps_epochs` is ignored. Between GPS epochs the truth receiver clock
+  /// is the last epoch's propagated deterministically (montecarlo/SCHEMA.md, "IMU-rate records").
+  int every_n_imu_steps = 0;
   bool full_covariance = false;  ///< key `record.full_covariance`: keep the whole P per record
   /// key `record.large_error_position_m`: a run whose true position error exceeds this at some
   /// GPS epoch is flagged `large_error` (m). A large error is a result, not a failure: the run

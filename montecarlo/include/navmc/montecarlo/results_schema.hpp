@@ -130,6 +130,9 @@ inline constexpr AttrDef kImuRateHz{"eff_imu_rate_hz", AttrType::kF64, 0};
 inline constexpr AttrDef kGpsRateHz{"eff_gps_rate_hz", AttrType::kF64, 0};
 inline constexpr AttrDef kEveryNGpsEpochs{"eff_every_n_gps_epochs", AttrType::kI64, 0};
 inline constexpr AttrDef kRecordIntervalS{"eff_record_interval_s", AttrType::kF64, 0};
+/// Written only by cells recorded at IMU steps (`record.every_n_imu_steps`), hence not in
+/// cell_attrs(): its absence means GPS-epoch records.
+inline constexpr AttrDef kEveryNImuSteps{"eff_every_n_imu_steps", AttrType::kI64, 3};
 inline constexpr AttrDef kFullCovariance{"eff_full_covariance", AttrType::kI64, 0};
 inline constexpr AttrDef kRScale{"eff_r_scale", AttrType::kF64, 0};
 inline constexpr AttrDef kQScale{"eff_q_scale", AttrType::kF64, 0};
