@@ -91,7 +91,7 @@ void add_run_command(CLI::App& app, CommandAction& action) {
       "Exit codes: 0 complete and every run ok, 3 complete with diverged/failed runs, 2 bad input or\n"
       "file in use (nothing written), 1 runtime error, 130/143 stopped by SIGINT/SIGTERM.\n"
       "Record cost: `[record] every_n_imu_steps = 1` (IMU-rate records, for short runs) at 100 Hz\n"
-      "takes about @NOCOV@ kB per run-second uncompressed in store = \"full\" (@COV@ kB with full_covariance);\n"
+      "takes about 100 kB per run-second uncompressed in store = \"full\" (330 kB with full_covariance);\n"
       "the header before the runs gives the campaign's estimate.");
   sub->callback([opt, runs, &action] {
     const bool runs_given = runs->count() > 0;
