@@ -29,6 +29,8 @@ std::optional<std::string> lincov_unsupported(const Scenario& s) {
   // augmented filter's scale-factor blocks are modelled. The range-error block is not (its eps
   // part would need the filter's per-satellite slots beside the truth's r states): analysing it
   // as the filter without that block would predict another filter, so it is refused by name.
+  if (s.record.every_n_imu_steps > 0)
+    return "record.every_n_imu_steps: LinCov records at GPS epochs only (use record.every_n_gps_epochs)";
   if (!s.filter.range_errors.estimated) return std::nullopt;
   return std::string("filter.states: \"range_errors\": LinCov does not model the augmented filter's ") +
          "range-error states (the scale-factor states are modelled)";
