@@ -21,7 +21,7 @@ namespace {
 constexpr const char* kFactorKeys[] = {"trajectory",     "imu_grade",          "gps_rate_hz",
                                        "outage_start_s", "outage_s",           "outage_kind",
                                        "jamming_peak_js_db", "jamming_ramp_s", "coupling",
-                                       "r_scale",        "q_scale"};
+                                       "r_scale",        "q_scale",            "filter_states"};
 static_assert(sizeof(kFactorKeys) / sizeof(kFactorKeys[0]) == static_cast<int>(FactorId::kCount));
 
 std::string read_text(const std::string& path) {
@@ -135,6 +135,15 @@ void check_levels(const TomlTable& grid, const std::string& key, const Factor& f
       case FactorId::kQScale:
         if (!(x > 0.0 && std::isfinite(x))) grid.fail(key, "must be > 0 (-)");
         break;
+      case FactorId::kFilterStates:
+        // Spelling only: whether a block has something to model depends on the cell's IMU and
+        // GNSS, so that is checked per cell (the error names the cell).
+        try {
+          parse_filter_states(l.text);
+        } catch (const ConfigError& e) {
+          grid.fail(key, e.what());
+        }
+        break;
       case FactorId::kCount: break;
     }
   }
@@ -214,7 +223,8 @@ bool factor_is_numeric(FactorId id) {
     case FactorId::kTrajectory:
     case FactorId::kImuGrade:
     case FactorId::kOutageKind:
-    case FactorId::kCoupling: return false;
+    case FactorId::kCoupling:
+    case FactorId::kFilterStates: return false;
     default: return true;
   }
 }
@@ -250,6 +260,7 @@ Scenario apply_cell_factors(const Campaign& c, const std::vector<int>& level) {
   if (const FactorLevel* l = lv(FactorId::kCoupling)) apply_coupling(s, l->text);
   if (const FactorLevel* l = lv(FactorId::kRScale)) apply_r_scale(s, l->number);
   if (const FactorLevel* l = lv(FactorId::kQScale)) apply_q_scale(s, l->number);
+  if (const FactorLevel* l = lv(FactorId::kFilterStates)) apply_filter_states(s, l->text);
 
   const OutputOptions& o = c.output;
   if (o.every_n_gps_epochs) s.record.every_n_gps_epochs = *o.every_n_gps_epochs;
@@ -341,6 +352,10 @@ Campaign parse_campaign_string(const std::string& text, const std::string& name,
     if (has_len && !find_factor(c.factors, FactorId::kOutageStart) && c.base.gnss.outages.empty())
       grid->fail("outage_s",
                  "set grid.outage_start_s: the base scenario has no outage to take the start from");
+    // Two places naming the states would leave the reader guessing which one a cell has.
+    if (find_factor(c.factors, FactorId::kFilterStates) && c.base.filter.has_augmented_states())
+      grid->fail("filter_states", "the base scenario's [filter] states already sets optional states; "
+                                  "give them in one place");
     grid->finish();
   }
   std::sort(c.factors.begin(), c.factors.end(),

@@ -3,8 +3,10 @@
 #include "navmc/imu/imu_grade.hpp"
 #include "navmc/montecarlo/campaign.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace navmc::mc {
 namespace {
@@ -118,5 +120,67 @@ void apply_r_scale(Scenario& s, double scale) {
 }
 
 void apply_q_scale(Scenario& s, double scale) { s.filter.process_noise_scale *= scale; }
+
+FilterStateBlocks parse_filter_states(const std::string& states) {
+  static const char* const kKnown = "none, accel_scale_factor, gyro_scale_factor, scale_factors, range_errors";
+  FilterStateBlocks b;
+  if (states == "none") return b;
+  std::size_t from = 0;
+  std::vector<std::string> seen;
+  while (true) {
+    const std::size_t plus = states.find('+', from);
+    const std::string name = states.substr(from, plus == std::string::npos ? std::string::npos : plus - from);
+    if (std::find(seen.begin(), seen.end(), name) != seen.end())
+      throw ConfigError("filter_states \"" + states + "\": block \"" + name + "\" is named twice");
+    seen.push_back(name);
+    if (name == "accel_scale_factor" || name == "scale_factors") b.accel_scale_factor = true;
+    if (name == "gyro_scale_factor" || name == "scale_factors") b.gyro_scale_factor = true;
+    if (name == "range_errors") b.range_errors = true;
+    if (name != "accel_scale_factor" && name != "gyro_scale_factor" && name != "scale_factors" &&
+        name != "range_errors")
+      throw ConfigError("filter_states \"" + states + "\": unknown state block \"" + name +
+                        "\" (known: " + kKnown + "; join several with '+')");
+    if (plus == std::string::npos) return b;
+    from = plus + 1;
+  }
+}
+
+namespace {
+
+// Random constant, P0 the filter IMU's per-run distribution (the filter starts from s_hat = 0):
+// what `[filter] states` gives a scale-factor block without *_scale_factor_* keys.
+filter::ScaleFactorStates matched_scale_factor(const InertialSensorErrors& imu, const char* triad) {
+  const Eigen::Vector3d sigma =
+      (imu.scale_factor.array().square() + imu.scale_factor_sigma.array().square()).sqrt().matrix();
+  if (!(sigma.maxCoeff() > 0.0))
+    throw ConfigError(std::string("filter_states: the filter's IMU has no ") + triad +
+                      " scale-factor error to estimate");
+  filter::ScaleFactorStates sf;
+  sf.estimated = true;
+  sf.initial_sigma = sigma.maxCoeff();
+  return sf;
+}
+
+}  // namespace
+
+void apply_filter_states(Scenario& s, const std::string& states) {
+  const FilterStateBlocks b = parse_filter_states(states);
+  filter::FilterConfig& f = s.filter;
+  const ImuErrorModel filter_imu = filter_imu_model(s);
+  f.accel_scale_factor = b.accel_scale_factor ? matched_scale_factor(filter_imu.accel, "accel")
+                                              : filter::ScaleFactorStates{};
+  f.gyro_scale_factor = b.gyro_scale_factor ? matched_scale_factor(filter_imu.gyro, "gyro")
+                                            : filter::ScaleFactorStates{};
+  f.range_errors = filter::RangeErrorStates{};
+  if (!b.range_errors) return;
+  f.range_errors.estimated = true;
+  for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e)
+    f.range_errors.sources[e] = s.gnss.error(kGpsErrorSources[e].id);
+  if (f.range_errors.source_count() == 0)
+    throw ConfigError("filter_states \"" + states +
+                      "\": range_errors, but [gnss] has no correlated error source on (iono, tropo, sat_clock, multipath)");
+  // The range-error states carry the correlated errors, so R is the tracking noise alone.
+  f.measurement_sigma = filter::MeasurementSigma::kTracking;
+}
 
 }  // namespace navmc::mc

@@ -53,6 +53,7 @@ enum class FactorId : int {
   kCoupling,         ///< `coupling`: "tight" | "loose" | "ins-only"
   kRScale,           ///< `r_scale` (-): filter pseudorange and rate variance multiplier
   kQScale,           ///< `q_scale` (-): filter process-noise multiplier
+  kFilterStates,     ///< `filter_states`: "none" | state blocks joined by '+' (augmented filter)
   kCount
 };
 
@@ -183,6 +184,21 @@ void apply_coupling(Scenario& s, const std::string& coupling);
 void apply_r_scale(Scenario& s, double scale);
 /// `q_scale`: multiplies the filter's process-noise scale (-).
 void apply_q_scale(Scenario& s, double scale);
+/// `filter_states`: the optional state blocks of the augmented filter, "none" (the 17-state
+/// filter) or names of `[filter] states` joined by '+' (e.g. "range_errors+scale_factors"). Each
+/// block gets the model `[filter] states` gives it without further keys: scale factors random
+/// constant with P0 from the filter IMU's per-run scale-factor distribution, range errors the
+/// scenario's [gnss] sources with R the tracking noise. The base scenario must set no optional
+/// states itself (checked when the campaign is read).
+/// @throws ConfigError for an unknown block name or a block with nothing to model
+void apply_filter_states(Scenario& s, const std::string& states);
+/// The blocks a `filter_states` level names. @throws ConfigError for an unknown or repeated name
+struct FilterStateBlocks {
+  bool accel_scale_factor = false;
+  bool gyro_scale_factor = false;
+  bool range_errors = false;
+};
+FilterStateBlocks parse_filter_states(const std::string& states);
 
 /// Apply the factor levels `level` (one per campaign.factors entry) and the output options to
 /// the base scenario, in FactorId order. @throws ConfigError naming the factor key
