@@ -66,3 +66,43 @@ endif()
 add_navmc_test(NAME analysis_format_1_2_test SOURCES format_1_2_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
 # Issue 18 defect 1: a jamming cell has the loss-of-lock window and is analysed like an outage (~1 s).
 add_navmc_test(NAME analysis_jamming_denial_test SOURCES jamming_denial_test.cpp LIBS navmc_analysis navmc_montecarlo TIMEOUT 60)
+
+# Issue 16 "must show" (label `consistency`; `cli`: spawns navmc): two paired campaigns of 40 runs
+# per cell whose `navmc check --all` verdicts show an unmodelled truth term and its cure. Bands
+# come from the run count inside `navmc check`; the campaign files state them.
+#  - realistic-gps-consistency.toml: the built-in scenario's GPS errors; the 17-state cell
+#    (filter_states=none) must fail ANEES as optimistic, the range-error cell must pass every
+#    hard test, and without --all the matched-model rule must test the range-error cell and skip
+#    the 17-state one (~10 s);
+#  - scale-factor-consistency.toml: truth scale factors (matched-mems-scale-factor grade); the
+#    17-state cell must fail, the scale-factor cell must pass every hard test (~6 s).
+if(TARGET navmc)
+  set(_expect "${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake")
+  foreach(_c realistic-gps scale-factor)
+    set(_h5_${_c} "${CMAKE_CURRENT_BINARY_DIR}/${_c}-consistency.h5")
+    add_test(NAME analysis_${_c}_consistency_campaign
+      COMMAND $<TARGET_FILE:navmc> run "${PROJECT_SOURCE_DIR}/montecarlo/campaigns/${_c}-consistency.toml"
+              -o "${_h5_${_c}}" --force --quiet)
+    set_tests_properties(analysis_${_c}_consistency_campaign PROPERTIES
+      LABELS "consistency;cli" TIMEOUT 240 FIXTURES_SETUP analysis_${_c}_h5)
+    add_test(NAME analysis_${_c}_17_state_fails
+      COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_${_c}};--cell;filter_states=none;--all"
+              -DEXPECT=3 "-DMATCH=FAIL +filter_states=none: [^\n]*\n[^\n]*ANEES[^\n]*optimistic" -P "${_expect}")
+    set_tests_properties(analysis_${_c}_17_state_fails PROPERTIES
+      LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_${_c}_h5)
+  endforeach()
+  add_test(NAME analysis_realistic-gps_range_errors_pass
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_realistic-gps};--cell;filter_states=range_errors;--all"
+            -DEXPECT=0 "-DMATCH=PASS +filter_states=range_errors: 13 hard tests consistent" -P "${_expect}")
+  add_test(NAME analysis_realistic-gps_matched_rule
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_realistic-gps}"
+            -DEXPECT=0 "-DMATCH=SKIP +filter_states=none: not matched.*PASS +filter_states=range_errors: 13 hard tests consistent"
+            -P "${_expect}")
+  add_test(NAME analysis_scale-factor_sf_states_pass
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_scale-factor};--cell;filter_states=scale_factors;--all"
+            -DEXPECT=0 "-DMATCH=PASS +filter_states=scale_factors: 13 hard tests consistent" -P "${_expect}")
+  set_tests_properties(analysis_realistic-gps_range_errors_pass analysis_realistic-gps_matched_rule
+    PROPERTIES LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_realistic-gps_h5)
+  set_tests_properties(analysis_scale-factor_sf_states_pass
+    PROPERTIES LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_scale-factor_h5)
+endif()
