@@ -165,6 +165,9 @@ filter::ScaleFactorStates matched_scale_factor(const InertialSensorErrors& imu, 
 
 void apply_filter_states(Scenario& s, const std::string& states) {
   const FilterStateBlocks b = parse_filter_states(states);
+  // Only the tightly coupled augmented filter has these blocks; say so before any run starts.
+  if (states != "none" && s.coupling != Coupling::kTight)
+    throw ConfigError("filter_states \"" + states + "\": optional states need coupling = \"tight\"");
   filter::FilterConfig& f = s.filter;
   const ImuErrorModel filter_imu = filter_imu_model(s);
   f.accel_scale_factor = b.accel_scale_factor ? matched_scale_factor(filter_imu.accel, "accel")

@@ -76,6 +76,10 @@ TEST(FilterStatesFactor, ABlockWithNothingToModelNamesTheCell) {
       "name = \"t\"\nruns = 2\n[scenario.gnss]\niono = false\ntropo = false\nsat_clock = false\n"
       "multipath = false\n[grid]\nfilter_states = \"range_errors\"\n");
   EXPECT_NE(msg.find("no correlated error source"), std::string::npos) << msg;
+  // Only the tightly coupled augmented filter has the blocks: refused when read, not per run.
+  msg = error_of(campaign("coupling = [\"tight\", \"loose\"]\nfilter_states = \"scale_factors\""));
+  EXPECT_NE(msg.find("cell 'coupling=loose'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("need coupling = \"tight\""), std::string::npos) << msg;
 }
 
 }  // namespace

@@ -190,7 +190,8 @@ void apply_q_scale(Scenario& s, double scale);
 /// constant with P0 from the filter IMU's per-run scale-factor distribution, range errors the
 /// scenario's [gnss] sources with R the tracking noise. The base scenario must set no optional
 /// states itself (checked when the campaign is read).
-/// @throws ConfigError for an unknown block name or a block with nothing to model
+/// @throws ConfigError for an unknown block name, a block with nothing to model, or optional
+/// states without tight coupling
 void apply_filter_states(Scenario& s, const std::string& states);
 /// The blocks a `filter_states` level names. @throws ConfigError for an unknown or repeated name
 struct FilterStateBlocks {
