@@ -79,6 +79,7 @@ if(TARGET navmc)
                  LIBS navmc_montecarlo nlohmann_json::nlohmann_json TIMEOUT 120)
   target_compile_definitions(analysis_window_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
   add_dependencies(analysis_window_cli_test navmc)
+endif()
 
 # Issue 16 "must show" (label `consistency`; `cli`: spawns navmc): two paired campaigns of 40 runs
 # per cell whose `navmc check --all` verdicts show an unmodelled truth term and its cure. Bands
