@@ -13,16 +13,9 @@
 #include <limits>
 
 namespace navmc::mc {
-namespace {
 
-namespace ds = schema::ds;
-namespace dsattr = schema::dsattr;
-using schema::DatasetDef;
-using schema::Element;
-using schema::Fill;
-using schema::Shape;
-
-h5::Type element_type(Element e) {
+h5::Type numeric_type(schema::Element e) {
+  using schema::Element;
   switch (e) {
     case Element::kF64: return h5::Type::kF64;
     case Element::kI64: return h5::Type::kI64;
@@ -32,10 +25,19 @@ h5::Type element_type(Element e) {
     case Element::kU8: return h5::Type::kU8;
     case Element::kU32: return h5::Type::kU32;
     case Element::kReason:
-    case Element::kInnovation: break;  // custom types
+    case Element::kInnovation: break;
   }
-  return h5::Type::kF64;
+  throw std::logic_error("results writer: no numeric HDF5 type for a string or record dataset");
 }
+
+namespace {
+
+namespace ds = schema::ds;
+namespace dsattr = schema::dsattr;
+using schema::DatasetDef;
+using schema::Element;
+using schema::Fill;
+using schema::Shape;
 
 // Chunks: one run per chunk along the run axis (a run is written, and usually read, whole);
 // ~32-70 KiB per chunk, under the 1 MiB default chunk cache.
@@ -120,7 +122,7 @@ void create_cell_dataset(const h5::Id& group, const DatasetDef& d, hsize_t runs,
     custom = schema::innovation_type(/*stored_form=*/true);
     spec.custom_type = &custom;
   } else {
-    spec.type = element_type(d.element);
+    spec.type = numeric_type(d.element);
     if (d.fill == Fill::kNaN) spec.fill = std::numeric_limits<double>::quiet_NaN();
     else if (d.fill == Fill::kMinus1) spec.fill = std::int64_t{-1};
   }

@@ -41,22 +41,6 @@ hsize_t row_elements(const h5::Id& set) {
   return w;
 }
 
-h5::Type memory_type(schema::Element e) {
-  using schema::Element;
-  switch (e) {
-    case Element::kF64: return h5::Type::kF64;
-    case Element::kI64: return h5::Type::kI64;
-    case Element::kI32: return h5::Type::kI32;
-    case Element::kI16: return h5::Type::kI16;
-    case Element::kI8: return h5::Type::kI8;
-    case Element::kU8: return h5::Type::kU8;
-    case Element::kU32: return h5::Type::kU32;
-    case Element::kReason:
-    case Element::kInnovation: break;
-  }
-  throw std::logic_error("results writer: no numeric memory type for a string or record dataset");
-}
-
 }  // namespace
 
 void ResultsWriter::Impl::build_chunk_plans() {
@@ -202,7 +186,7 @@ void ResultsWriter::Impl::write_history_rows(std::uint32_t r, const char* name, 
   start[0] = r;
   count[0] = 1;
   count[1] = n;
-  h5::write(set, memory_type(schema::dataset(name).element), start, count, rows.data());
+  h5::write(set, numeric_type(schema::dataset(name).element), start, count, rows.data());
 }
 
 void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& run) {

@@ -17,6 +17,10 @@
 
 namespace navmc::mc {
 
+/// The HDF5 type of a numeric dataset element (results_layout.cpp); throws for the string and
+/// record elements, which have custom types.
+h5::Type numeric_type(schema::Element e);
+
 /// Commit points: after this many runs of a cell, or this long after the first uncommitted one
 /// (whichever comes first), at the end of a cell and before statistics are written. A killed
 /// writer loses the runs since the last commit point (and those in flight).

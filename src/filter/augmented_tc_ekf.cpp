@@ -22,18 +22,6 @@ double decay(const BiasProcess& p, double dt) {
   return p.model == BiasModel::kGaussMarkov ? std::exp(-dt / p.tau) : 1.0;
 }
 
-void record(UpdateResult& res, ScalarInnovation s, int prn, MeasurementKind kind) {
-  s.prn = prn;
-  s.kind = kind;
-  if (s.accepted) {
-    ++res.n_accepted;
-    res.nis += s.normalized * s.normalized;
-  } else {
-    ++res.n_rejected;
-  }
-  res.scalars.push_back(s);
-}
-
 }  // namespace
 
 state::Layout AugmentedTcEkf::layout_of(const FilterConfig& cfg) {
@@ -259,12 +247,12 @@ UpdateResult AugmentedTcEkf::update(const GnssEpoch& epoch) {
       double h_r[kGpsErrorSourceCount] = {};
       const double range_err = slot >= 0 ? range_prediction(slot, sat.elevation, h_r) : 0.0;
       H.head<state::kNx>() = p.H_pseudorange;
-      record(res, process_scalar(H, p.pseudorange + range_err - sat.pseudorange,
+      res.add(process_scalar(H, p.pseudorange + range_err - sat.pseudorange,
                                  s.pseudorange * s.pseudorange * cfg_.pseudorange_variance_scale, slot, h_r),
              sat.prn, MeasurementKind::kPseudorange);
       if (use_rate) {
         H.head<state::kNx>() = p.H_pseudorange_rate;
-        record(res,
+        res.add(
                process_scalar(H, p.pseudorange_rate - sat.pseudorange_rate,
                               s.pseudorange_rate * s.pseudorange_rate *
                                   cfg_.pseudorange_rate_variance_scale, -1, nullptr),

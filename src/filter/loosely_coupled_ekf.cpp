@@ -52,15 +52,8 @@ UpdateResult LooselyCoupledEkf::update(const PositionVelocityFix& fix) {
   const Vec6 zw = L.triangularView<Eigen::Lower>().solve(z);
   res.scalars.reserve(6);
   for (int i = 0; i < 6; ++i) {
-    ScalarInnovation s = core_.process_scalar(Hw.row(i), zw(i), 1.0);
-    s.kind = MeasurementKind::kPosition;
-    if (s.accepted) {
-      ++res.n_accepted;
-      res.nis += s.normalized * s.normalized;
-    } else {
-      ++res.n_rejected;
-    }
-    res.scalars.push_back(s);
+    const ScalarInnovation s = core_.process_scalar(Hw.row(i), zw(i), 1.0);
+    res.add(s, s.prn, MeasurementKind::kPosition);
   }
   core_.finish_update();
   res.performed = true;

@@ -15,22 +15,6 @@ TightlyCoupledEkf::TightlyCoupledEkf(const FilterConfig& cfg, const EarthModel& 
                                      const ClockState& initial_clock, const state::StateCov& P0)
     : core_(cfg, earth, initial_estimate, initial_biases, initial_clock, P0) {}
 
-namespace {
-
-void record(UpdateResult& res, ScalarInnovation s, int prn, MeasurementKind kind) {
-  s.prn = prn;
-  s.kind = kind;
-  if (s.accepted) {
-    ++res.n_accepted;
-    res.nis += s.normalized * s.normalized;
-  } else {
-    ++res.n_rejected;
-  }
-  res.scalars.push_back(s);
-}
-
-}  // namespace
-
 UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
   UpdateResult res;
   res.n_satellites = static_cast<int>(epoch.sats.size());
@@ -77,12 +61,12 @@ UpdateResult TightlyCoupledEkf::update(const GnssEpoch& epoch) {
       const SatellitePrediction& p = pred[i];
       const double s_rho = sigma_rho(sat);
       const double R_rho = s_rho * s_rho * cfg.pseudorange_variance_scale;
-      record(res, core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),
+      res.add(core_.process_scalar(p.H_pseudorange, p.pseudorange - sat.pseudorange, R_rho),
              sat.prn, MeasurementKind::kPseudorange);
       if (use_rate) {
         const double s_rate = sigma_rate(sat);
         const double R_rate = s_rate * s_rate * cfg.pseudorange_rate_variance_scale;
-        record(res,
+        res.add(
                core_.process_scalar(p.H_pseudorange_rate,
                                     p.pseudorange_rate - sat.pseudorange_rate, R_rate),
                sat.prn, MeasurementKind::kPseudorangeRate);

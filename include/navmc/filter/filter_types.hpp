@@ -67,6 +67,19 @@ struct UpdateResult {
   double nis = 0.0;         ///< sum of accepted normalized^2 (-)
   std::vector<ScalarInnovation> scalars;  ///< every scalar processed, in processing order
   FilterHealth health;      ///< status after the update
+
+  /// Append one processed scalar (tagged with its satellite and kind) and count it.
+  void add(ScalarInnovation s, int prn, MeasurementKind kind) {
+    s.prn = prn;
+    s.kind = kind;
+    if (s.accepted) {
+      ++n_accepted;
+      nis += s.normalized * s.normalized;
+    } else {
+      ++n_rejected;
+    }
+    scalars.push_back(s);
+  }
 };
 
 /// Name of a status for printing ("ok", "non_finite", ...).
