@@ -105,7 +105,7 @@ struct FilterConfig {
   /// Gyro bias process. Default: GM 1 deg/h, 300 s.
   BiasProcess gyro_bias{BiasModel::kGaussMarkov, 1.0 * units::kDegPerHour, 300.0, 0.0};
   /// Receiver clock white-frequency PSD S_f with c^2 folded in (m^2/s): S_f = c^2 h0 / 2.
-  /// Two-state clock model (gnss.md 2.5): Q11 = S_f T + S_g T^3/3, Q12 = S_g T^2/2, Q22 = S_g T.
+  /// Two-state clock model (Brown & Hwang 4th ed. §9.3; docs/gnss-models.md#receiver-clock): Q11 = S_f T + S_g T^3/3, Q12 = S_g T^2/2, Q22 = S_g T.
   /// Default: low-quality TCXO, h0 = 2e-19 -> 8.988 e-3 m^2/s.
   double clock_sf = units::kSpeedOfLight * units::kSpeedOfLight * 2.0e-19 / 2.0;
   /// Receiver clock random-walk-frequency PSD S_g with c^2 folded in (m^2/s^3):
