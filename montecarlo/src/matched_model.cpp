@@ -19,8 +19,8 @@ constexpr MatchedModelCondition kConditions[] = {
      "`[filter]` key produced them)"},
     {"no unmodelled IMU terms",
      "the truth IMU has no term the filter does not model (fixed bias, scale factor unless estimated by "
-     "random-constant scale-factor states with the truth's per-run sigma, misalignment, g-sensitivity, "
-     "quantization)"},
+     "random-constant scale-factor states with the truth's per-run sigma, misalignment unless estimated by "
+     "random-constant misalignment states with the truth's per-run sigma, g-sensitivity, quantization)"},
     // Brief kept from earlier releases (it is part of every matched cell's stored reason).
     {"no correlated GPS errors",
      "iono, tropo, satellite clock and multipath errors each off, or estimated by range-error states with "
@@ -48,12 +48,18 @@ bool scale_factor_modelled(const InertialSensorErrors& e, const filter::ScaleFac
          same(e.scale_factor_sigma.minCoeff(), sf.initial_sigma) && same(e.scale_factor_sigma.maxCoeff(), sf.initial_sigma);
 }
 
+// Misalignments likewise: random-constant misalignment states, no fixed part, P0 = the per-run sigma.
+bool misalignment_modelled(const InertialSensorErrors& e, const filter::MisalignmentStates& m) {
+  return m.estimated && m.process.model == filter::BiasModel::kRandomConstant && e.misalignment.isZero() &&
+         same(e.misalignment_sigma, m.initial_sigma);
+}
+
 void unmodelled(const InertialSensorErrors& e, const char* what, const filter::ScaleFactorStates& sf,
-                std::vector<std::string>& why) {
+                const filter::MisalignmentStates& m, std::vector<std::string>& why) {
   if (!e.fixed_bias.isZero()) why.push_back(fmt::format("{} fixed bias", what));
   if ((!e.scale_factor.isZero() || !e.scale_factor_sigma.isZero()) && !scale_factor_modelled(e, sf))
     why.push_back(fmt::format("{} scale factor", what));
-  if (!e.misalignment.isZero() || e.misalignment_sigma != 0.0)
+  if ((!e.misalignment.isZero() || e.misalignment_sigma != 0.0) && !misalignment_modelled(e, m))
     why.push_back(fmt::format("{} misalignment", what));
   if (e.quantization != 0.0) why.push_back(fmt::format("{} quantization", what));
 }
@@ -95,8 +101,8 @@ MatchedModel matched_model(const Scenario& s) {
                                            !same(f.initial_sigma.clock_drift, d.initial_sigma.clock_drift)))
       why.push_back("filter clock P0 differs from the receiver clock's initial distribution");
   }
-  unmodelled(s.imu.accel, "accel", f.accel_scale_factor, why);
-  unmodelled(s.imu.gyro, "gyro", f.gyro_scale_factor, why);
+  unmodelled(s.imu.accel, "accel", f.accel_scale_factor, f.accel_misalignment, why);
+  unmodelled(s.imu.gyro, "gyro", f.gyro_scale_factor, f.gyro_misalignment, why);
   if (!s.imu.gyro_g_sensitivity.isZero() || s.imu.gyro_g_sensitivity_sigma != 0.0)
     why.push_back("gyro g-sensitivity");
   for (const GpsErrorSourceSpec& spec : kGpsErrorSources) {

@@ -12,6 +12,14 @@ AugmentedOffsets AugmentedOffsets::of(const FilterConfig& cfg) {
     o.gyro_sf = o.n;
     o.n += 3;
   }
+  if (cfg.accel_misalignment.estimated) {
+    o.accel_misalignment = o.n;
+    o.n += 6;
+  }
+  if (cfg.gyro_misalignment.estimated) {
+    o.gyro_misalignment = o.n;
+    o.n += 6;
+  }
   return o;
 }
 
@@ -27,6 +35,14 @@ AugMat augmented_error_dynamics(const FilterConfig& cfg, const EarthModel& earth
     F.block<3, 3>(state::kAtt, off.gyro_sf) = lin.C_diag_omega;
     F.block<3, 3>(off.gyro_sf, off.gyro_sf).diagonal().setConstant(-cfg.gyro_scale_factor.process.beta());
   }
+  if (off.accel_misalignment >= 0) {
+    F.block<3, 6>(state::kVel, off.accel_misalignment) = -lin.C_M_f;
+    F.block<6, 6>(off.accel_misalignment, off.accel_misalignment).diagonal().setConstant(-cfg.accel_misalignment.process.beta());
+  }
+  if (off.gyro_misalignment >= 0) {
+    F.block<3, 6>(state::kAtt, off.gyro_misalignment) = lin.C_M_omega;
+    F.block<6, 6>(off.gyro_misalignment, off.gyro_misalignment).diagonal().setConstant(-cfg.gyro_misalignment.process.beta());
+  }
   return F;
 }
 
@@ -39,6 +55,12 @@ AugMat augmented_process_noise(const FilterConfig& cfg, const AugmentedOffsets& 
   }
   if (off.gyro_sf >= 0) {
     Qc.block<3, 3>(off.gyro_sf, off.gyro_sf).diagonal().setConstant(s * cfg.gyro_scale_factor.process.driving_psd());
+  }
+  if (off.accel_misalignment >= 0) {
+    Qc.block<6, 6>(off.accel_misalignment, off.accel_misalignment).diagonal().setConstant(s * cfg.accel_misalignment.process.driving_psd());
+  }
+  if (off.gyro_misalignment >= 0) {
+    Qc.block<6, 6>(off.gyro_misalignment, off.gyro_misalignment).diagonal().setConstant(s * cfg.gyro_misalignment.process.driving_psd());
   }
   return Qc;
 }

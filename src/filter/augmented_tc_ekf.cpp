@@ -22,11 +22,33 @@ double decay(const BiasProcess& p, double dt) {
   return p.model == BiasModel::kGaussMarkov ? std::exp(-dt / p.tau) : 1.0;
 }
 
+// (I + diag(s) + M)^-1 (meas - b dt) of one triad. Without misalignment states the matrix is
+// diagonal and the inverse an exact per-axis division (kept so those layouts do not change).
+Eigen::Vector3d correct_increment(const Eigen::Vector3d& meas, const Eigen::Vector3d& bias_dt,
+                                  const Eigen::Vector3d& s, const Eigen::Matrix3d& m, bool misaligned) {
+  if (!misaligned) return (meas - bias_dt).cwiseQuotient(Eigen::Vector3d::Ones() + s);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity() + m;
+  A.diagonal() += s;
+  return A.inverse() * (meas - bias_dt);
+}
+
+// acc.col(k) += C e_x u_y for the misalignment elements (x, y) (augmented_model.hpp).
+void accumulate_misalignment(const Eigen::Matrix3d& C, const Eigen::Vector3d& u, Eigen::Matrix<double, 3, 6>& acc) {
+  for (int k = 0; k < 6; ++k) acc.col(k) += C.col(kMisalignmentElements[k][0]) * u(kMisalignmentElements[k][1]);
+}
+
+// m(x, y) -= dm_k over a block's six states.
+void feed_back_misalignment(const AugVec& dx, int offset, Eigen::Matrix3d& m) {
+  for (int k = 0; k < 6; ++k) m(kMisalignmentElements[k][0], kMisalignmentElements[k][1]) -= dx(offset + k);
+}
+
 }  // namespace
 
 state::Layout AugmentedTcEkf::layout_of(const FilterConfig& cfg) {
   return state::Layout::tightly_coupled_augmented(cfg.accel_scale_factor.estimated,
-                                                   cfg.gyro_scale_factor.estimated);
+                                                   cfg.gyro_scale_factor.estimated,
+                                                   cfg.accel_misalignment.estimated,
+                                                   cfg.gyro_misalignment.estimated);
 }
 
 AugMat AugmentedTcEkf::initial_covariance(const FilterConfig& cfg) {
@@ -36,6 +58,11 @@ AugMat AugmentedTcEkf::initial_covariance(const FilterConfig& cfg) {
   const double sa = cfg.accel_scale_factor.initial_sigma, sg = cfg.gyro_scale_factor.initial_sigma;
   if (off.accel_sf >= 0) P0.block<3, 3>(off.accel_sf, off.accel_sf).diagonal().setConstant(sa * sa);
   if (off.gyro_sf >= 0) P0.block<3, 3>(off.gyro_sf, off.gyro_sf).diagonal().setConstant(sg * sg);
+  const double ma = cfg.accel_misalignment.initial_sigma, mg = cfg.gyro_misalignment.initial_sigma;
+  if (off.accel_misalignment >= 0)
+    P0.block<6, 6>(off.accel_misalignment, off.accel_misalignment).diagonal().setConstant(ma * ma);
+  if (off.gyro_misalignment >= 0)
+    P0.block<6, 6>(off.gyro_misalignment, off.gyro_misalignment).diagonal().setConstant(mg * mg);
   return P0;
 }
 
@@ -46,10 +73,15 @@ AugmentedTcEkf::AugmentedTcEkf(const FilterConfig& cfg, const EarthModel& earth,
     : cfg_(cfg), earth_(&earth), layout_(layout_of(cfg)), nav_(nav0), biases_(biases0),
       clock_(clock0), sf_(sf0), P_(P0), P_time_(nav0.t) {
   if (auto msg = cfg_.validate()) throw std::invalid_argument("FilterConfig: " + *msg);
-  const AugmentedOffsets off = AugmentedOffsets::of(cfg_);
-  n_ = off.n;
-  i_sa_ = off.accel_sf;
-  i_sg_ = off.gyro_sf;
+  off_ = AugmentedOffsets::of(cfg_);
+  n_ = off_.n;
+  i_sa_ = off_.accel_sf;
+  i_sg_ = off_.gyro_sf;
+  i_ma_ = off_.accel_misalignment;
+  i_mg_ = off_.gyro_misalignment;
+  if (sf_.m_a.diagonal().cwiseAbs().maxCoeff() != 0.0 || sf_.m_g.diagonal().cwiseAbs().maxCoeff() != 0.0) {
+    throw std::invalid_argument("AugmentedTcEkf: misalignment estimates must have a zero diagonal (rad)");
+  }
   if (n_ != layout_.size() || n_ > kMaxAugmentedStates) {
     throw std::logic_error("AugmentedTcEkf: layout and offsets disagree");
   }
@@ -73,12 +105,11 @@ void AugmentedTcEkf::propagate(const ImuIncrement& measured) {
   }
   if (!health_.ok()) return;
   const double dt = measured.dt;
-  // (I + S_hat)^-1 (meas - b_hat dt), S diagonal: an exact per-axis division.
+  // (I + S_hat + M_hat)^-1 (meas - b_hat dt).
   ImuIncrement corrected = measured;
-  corrected.dv_ib_b = (measured.dv_ib_b - biases_.b_a * dt).cwiseQuotient(
-      (Eigen::Vector3d::Ones() + sf_.s_a));
-  corrected.dtheta_ib_b = (measured.dtheta_ib_b - biases_.b_g * dt).cwiseQuotient(
-      (Eigen::Vector3d::Ones() + sf_.s_g));
+  corrected.dv_ib_b = correct_increment(measured.dv_ib_b, biases_.b_a * dt, sf_.s_a, sf_.m_a, i_ma_ >= 0);
+  corrected.dtheta_ib_b =
+      correct_increment(measured.dtheta_ib_b, biases_.b_g * dt, sf_.s_g, sf_.m_g, i_mg_ >= 0);
 
   const Eigen::Matrix3d C_prev = nav_.C_b_e;
   nav_ = strapdown_update(*earth_, nav_, corrected);
@@ -88,6 +119,8 @@ void AugmentedTcEkf::propagate(const ImuIncrement& measured) {
   biases_.b_g *= decay(cfg_.gyro_bias, dt);
   if (i_sa_ >= 0) sf_.s_a *= decay(cfg_.accel_scale_factor.process, dt);
   if (i_sg_ >= 0) sf_.s_g *= decay(cfg_.gyro_scale_factor.process, dt);
+  if (i_ma_ >= 0) sf_.m_a *= decay(cfg_.accel_misalignment.process, dt);
+  if (i_mg_ >= 0) sf_.m_g *= decay(cfg_.gyro_misalignment.process, dt);
   clock_.bias += clock_.drift * dt;
 
   const Eigen::Matrix3d C_mid = 0.5 * (C_prev + nav_.C_b_e);
@@ -95,6 +128,8 @@ void AugmentedTcEkf::propagate(const ImuIncrement& measured) {
   acc_C_dt_ += C_mid * dt;
   acc_C_diag_dv_ += C_mid * corrected.dv_ib_b.asDiagonal();
   acc_C_diag_dtheta_ += C_mid * corrected.dtheta_ib_b.asDiagonal();
+  if (i_ma_ >= 0) accumulate_misalignment(C_mid, corrected.dv_ib_b, acc_C_M_dv_);
+  if (i_mg_ >= 0) accumulate_misalignment(C_mid, corrected.dtheta_ib_b, acc_C_M_dtheta_);
   acc_T_ += dt;
   ++acc_steps_;
   if (acc_steps_ >= cfg_.covariance_interval_steps) flush_covariance();
@@ -110,9 +145,10 @@ void AugmentedTcEkf::flush_covariance() {
   lin.base.gravity_gradient = gravity_gradient_.at(*earth_, nav_.r_eb_e);
   lin.C_diag_f = acc_C_diag_dv_ * inv_T;
   lin.C_diag_omega = acc_C_diag_dtheta_ * inv_T;
-  const AugmentedOffsets off{n_, i_sa_, i_sg_};
-  const AugMat F = augmented_error_dynamics(cfg_, *earth_, off, lin);
-  const AugMat Qc = augmented_process_noise(cfg_, off);
+  lin.C_M_f = acc_C_M_dv_ * inv_T;
+  lin.C_M_omega = acc_C_M_dtheta_ * inv_T;
+  const AugMat F = augmented_error_dynamics(cfg_, *earth_, off_, lin);
+  const AugMat Qc = augmented_process_noise(cfg_, off_);
   AugMat Phi, Qd;
   discretize_augmented(F, Qc, acc_T_, Phi, Qd);
   propagate_range_block(Phi, acc_T_);
@@ -128,6 +164,8 @@ void AugmentedTcEkf::flush_covariance() {
   acc_C_dt_.setZero();
   acc_C_diag_dv_.setZero();
   acc_C_diag_dtheta_.setZero();
+  acc_C_M_dv_.setZero();
+  acc_C_M_dtheta_.setZero();
   check_health(false);
 }
 
@@ -198,6 +236,8 @@ void AugmentedTcEkf::feed_back() {
   clock_.drift -= dx_(state::kClkDrift);
   if (i_sa_ >= 0) sf_.s_a -= dx_.segment<3>(i_sa_);
   if (i_sg_ >= 0) sf_.s_g -= dx_.segment<3>(i_sg_);
+  if (i_ma_ >= 0) feed_back_misalignment(dx_, i_ma_, sf_.m_a);
+  if (i_mg_ >= 0) feed_back_misalignment(dx_, i_mg_, sf_.m_g);
   dx_.setZero();
   const int m = n_range();
   if (m > 0) {
@@ -274,7 +314,7 @@ void AugmentedTcEkf::check_health(bool factorize) {
   if (!health_.ok()) return;
   const double sum = P_.diagonal().sum() + nav_.r_eb_e.sum() + nav_.v_eb_e.sum() +
                      nav_.C_b_e.sum() + biases_.b_a.sum() + biases_.b_g.sum() + clock_.bias +
-                     clock_.drift + sf_.s_a.sum() + sf_.s_g.sum();
+                     clock_.drift + sf_.s_a.sum() + sf_.s_g.sum() + sf_.m_a.sum() + sf_.m_g.sum();
   if (!std::isfinite(sum) || (factorize && !P_.allFinite())) {
     health_.status = FilterStatus::kNonFinite;
     health_.reason = "non-finite state or covariance";

@@ -22,10 +22,12 @@ std::optional<std::string> validate_bias(const BiasProcess& b, const std::string
   return std::nullopt;
 }
 
-std::optional<std::string> validate_scale_factor(const ScaleFactorStates& sf, const std::string& name) {
+// A scale-factor (unit "-") or misalignment (unit "rad") block.
+std::optional<std::string> validate_scale_factor(const ScaleFactorStates& sf, const std::string& name,
+                                                 const std::string& unit = "-") {
   if (!sf.estimated) return std::nullopt;
-  if (auto m = validate_bias(sf.process, name, "-")) return m;
-  if (!finite_pos(sf.initial_sigma)) return name + ".initial_sigma must be finite and > 0 (-)";
+  if (auto m = validate_bias(sf.process, name, unit)) return m;
+  if (!finite_pos(sf.initial_sigma)) return name + ".initial_sigma must be finite and > 0 (" + unit + ")";
   return std::nullopt;
 }
 
@@ -74,6 +76,8 @@ std::optional<std::string> FilterConfig::validate() const {
   if (covariance_interval_steps < 1) return "covariance_interval_steps must be >= 1 (IMU steps)";
   if (auto m = validate_scale_factor(accel_scale_factor, "accel_scale_factor")) return m;
   if (auto m = validate_scale_factor(gyro_scale_factor, "gyro_scale_factor")) return m;
+  if (auto m = validate_scale_factor(accel_misalignment, "accel_misalignment", "rad")) return m;
+  if (auto m = validate_scale_factor(gyro_misalignment, "gyro_misalignment", "rad")) return m;
   if (range_errors.estimated) {
     if (!finite_nonneg(range_errors.hold_s)) return "range_errors.hold_s must be finite and >= 0 (s)";
     for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {

@@ -26,14 +26,14 @@ using Eigen::VectorXd;
 
 std::optional<std::string> lincov_unsupported(const Scenario& s) {
   // Every coupling, init mode and fixed initial error of the 15/17-state filters and the
-  // augmented filter's scale-factor blocks are modelled. The range-error block is not (its eps
+  // augmented filter's scale-factor and misalignment blocks are modelled. The range-error block is not (its eps
   // part would need the filter's per-satellite slots beside the truth's r states): analysing it
   // as the filter without that block would predict another filter, so it is refused by name.
   if (s.record.every_n_imu_steps > 0)
     return "record.every_n_imu_steps: LinCov records at GPS epochs only (use record.every_n_gps_epochs)";
   if (!s.filter.range_errors.estimated) return std::nullopt;
   return std::string("filter.states: \"range_errors\": LinCov does not model the augmented filter's ") +
-         "range-error states (the scale-factor states are modelled)";
+         "range-error states (the scale-factor and misalignment states are modelled)";
 }
 
 namespace {
@@ -285,6 +285,12 @@ void Pass::propagate(const NominalInterval& iv) {
     for (int i = 0; i < 3; ++i) {
       lin.C_diag_f.col(i) = iv.sum_C_dv.col(4 * i) / T;
       lin.C_diag_omega.col(i) = iv.sum_C_dtheta.col(4 * i) / T;
+    }
+    // Misalignment column k, element (x, y): C e_x f_y is column 3 x + y of the same sums.
+    for (int k = 0; k < 6; ++k) {
+      const int c = 3 * filter::kMisalignmentElements[k][0] + filter::kMisalignmentElements[k][1];
+      lin.C_M_f.col(k) = iv.sum_C_dv.col(c) / T;
+      lin.C_M_omega.col(k) = iv.sum_C_dtheta.col(c) / T;
     }
     const filter::AugMat Fa = filter::augmented_error_dynamics(s_.filter, earth_, truth_.offsets, lin);
     filter::AugMat Phi, Qd;

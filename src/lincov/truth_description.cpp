@@ -51,15 +51,25 @@ TruthDescription describe_truth(const Scenario& s) {
     u.c = c;
     u.random_group = random_group_of(c);
     const bool accel = c.triad == ImuTriad::kAccel;
-    // A scale factor the filter estimates is a state of eps like a bias (ds = s_hat - s); its
-    // truth dynamics enter eps through the filter's own column -C diag(f) (or +C diag(omega)).
-    const int sf_block = c.kind == ImuComponentKind::kScaleFactor ? (accel ? d.offsets.accel_sf : d.offsets.gyro_sf) : -1;
+    // A scale factor (misalignment) the filter estimates is a state of eps like a bias
+    // (ds = s_hat - s, dm = m_hat - m); its truth dynamics enter eps through the filter's own
+    // column -C diag(f) (-C e_x f_y; + and omega for the gyros).
+    const filter::FilterConfig& f = s.filter;
+    int sf_block = -1, sf_index = c.row;
+    double beta_sf = 0.0;
+    if (c.kind == ImuComponentKind::kScaleFactor) {
+      sf_block = accel ? d.offsets.accel_sf : d.offsets.gyro_sf;
+      beta_sf = (accel ? f.accel_scale_factor : f.gyro_scale_factor).process.beta();
+    } else if (c.kind == ImuComponentKind::kMisalignment) {
+      sf_block = accel ? d.offsets.accel_misalignment : d.offsets.gyro_misalignment;
+      beta_sf = (accel ? f.accel_misalignment : f.gyro_misalignment).process.beta();
+      for (int k = 0; k < 6; ++k)
+        if (filter::kMisalignmentElements[k][0] == c.row && filter::kMisalignmentElements[k][1] == c.col) sf_index = k;
+    }
     if (is_bias(c.kind) || sf_block >= 0) {
-      const filter::FilterConfig& f = s.filter;
-      const double beta_f = sf_block >= 0 ? (accel ? f.accel_scale_factor : f.gyro_scale_factor).process.beta()
-                                          : (accel ? beta_a : beta_g);
+      const double beta_f = sf_block >= 0 ? beta_sf : (accel ? beta_a : beta_g);
       u.estimated = true;
-      u.eps_row = (sf_block >= 0 ? sf_block : (accel ? state::kBa : state::kBg)) + c.row;
+      u.eps_row = sf_block >= 0 ? sf_block + sf_index : (accel ? state::kBa : state::kBg) + c.row;
       u.coupling = c.beta - beta_f;
       // A component that decays exactly like the filter's estimate drops out of the eps
       // dynamics: its initial value and noise go straight into its eps state.

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -160,6 +161,53 @@ void parse_scale_factor(const TomlTable& t, const char* triad, const InertialSen
   }
 }
 
+// A misalignment block's P0 defaults, like a scale factor's, to the filter IMU's distribution of
+// the off-diagonal elements of M (max over the six of sqrt(fixed^2 + sigma^2)). Its keys follow the
+// grade file's: <triad>_misalignment_sigma_mrad | _arcsec (P0 1-sigma and Gauss-Markov steady
+// state), <triad>_misalignment_model, <triad>_misalignment_tau_s.
+void parse_misalignment(const TomlTable& t, const char* triad, const InertialSensorErrors& imu,
+                        filter::MisalignmentStates& m) {
+  using filter::BiasModel;
+  constexpr std::pair<const char*, BiasModel> kModels[] = {{"random-constant", BiasModel::kRandomConstant},
+                                                           {"gauss-markov", BiasModel::kGaussMarkov}};
+  constexpr std::pair<const char*, double> kUnits[] = {{"mrad", 1e-3}, {"arcsec", units::kArcsec}};
+  const std::string p = triad;
+  const std::string base = p + "_misalignment_sigma_", tau_key = p + "_misalignment_tau_s";
+  const std::string model_key = p + "_misalignment_model";
+  if (!m.estimated) {
+    for (const std::string& k : {base + "mrad", base + "arcsec", tau_key, model_key})
+      if (t.has(k)) t.fail(k, "needs \"" + p + "_misalignment\" (or \"misalignments\") in [filter] states");
+    return;
+  }
+  std::optional<double> sigma;
+  std::string sigma_key;
+  for (const auto& [suffix, to_si] : kUnits) {
+    const std::string k = base + suffix;
+    const std::optional<double> v = find_positive(t, k, suffix);
+    if (!v) continue;
+    if (sigma) t.fail(k, "give either " + sigma_key + " or " + k + ", not both");
+    sigma = *v * to_si;
+    sigma_key = k;
+  }
+  double matched = 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      if (r != c) matched = std::max(matched, std::hypot(imu.misalignment(r, c), imu.misalignment_sigma));
+  if (!sigma && !(matched > 0.0))
+    t.fail("states", "the filter's IMU has no " + p + " misalignment; give " + base +
+                         "mrad (P0 1-sigma and Gauss-Markov steady state, mrad)");
+  m.initial_sigma = sigma ? *sigma : matched;
+  m.process.model = get_choice(t, model_key, BiasModel::kRandomConstant, kModels);
+  const std::optional<double> tau = find_positive(t, tau_key, "s");
+  if (m.process.model == BiasModel::kGaussMarkov) {
+    if (!tau) t.fail_missing(tau_key);
+    m.process.sigma = m.initial_sigma;
+    m.process.tau = *tau;
+  } else if (tau) {
+    t.fail(tau_key, "is a Gauss-Markov parameter; " + model_key + " is \"random-constant\"");
+  }
+}
+
 // Range-error states model the receiver's correlated sources as configured in [gnss] (matched).
 // Their R is the tracking noise alone, unless measurement_sigma is given.
 void parse_range_errors(const TomlTable& t, const GnssConfig& gnss, filter::FilterConfig& f) {
@@ -177,19 +225,27 @@ void parse_range_errors(const TomlTable& t, const GnssConfig& gnss, filter::Filt
 
 void parse_states(const TomlTable& t, const ImuErrorModel& filter_imu, const GnssConfig& gnss,
                   filter::FilterConfig& f) {
-  static const char* const kKnown = "accel_scale_factor, gyro_scale_factor, scale_factors, range_errors";
+  static const char* const kKnown =
+      "accel_scale_factor, gyro_scale_factor, scale_factors, accel_misalignment, gyro_misalignment, misalignments, "
+      "range_errors";
   if (t.has("states")) {
     for (const std::string& name : t.get_string_array("states")) {
-      if (name == "accel_scale_factor" || name == "scale_factors") f.accel_scale_factor.estimated = true;
-      if (name == "gyro_scale_factor" || name == "scale_factors") f.gyro_scale_factor.estimated = true;
-      if (name == "range_errors") f.range_errors.estimated = true;
-      if (name != "accel_scale_factor" && name != "gyro_scale_factor" && name != "scale_factors" &&
-          name != "range_errors")
-        t.fail("states", fmt::format("unknown state block \"{}\" (known: {})", name, kKnown));
+      bool known = false;
+      const auto when = [&](bool match, bool& flag) {
+        if (match) flag = known = true;
+      };
+      when(name == "accel_scale_factor" || name == "scale_factors", f.accel_scale_factor.estimated);
+      when(name == "gyro_scale_factor" || name == "scale_factors", f.gyro_scale_factor.estimated);
+      when(name == "accel_misalignment" || name == "misalignments", f.accel_misalignment.estimated);
+      when(name == "gyro_misalignment" || name == "misalignments", f.gyro_misalignment.estimated);
+      when(name == "range_errors", f.range_errors.estimated);
+      if (!known) t.fail("states", fmt::format("unknown state block \"{}\" (known: {})", name, kKnown));
     }
   }
   parse_scale_factor(t, "accel", filter_imu.accel, f.accel_scale_factor);
   parse_scale_factor(t, "gyro", filter_imu.gyro, f.gyro_scale_factor);
+  parse_misalignment(t, "accel", filter_imu.accel, f.accel_misalignment);
+  parse_misalignment(t, "gyro", filter_imu.gyro, f.gyro_misalignment);
   parse_range_errors(t, gnss, f);
 }
 

@@ -1,6 +1,7 @@
 // The generic (augmented) tightly coupled filter: agreement with the dense textbook reference for
-// the plain 17-state layout and the scale-factor layouts, agreement with the fast 17-state class,
-// the scale-factor F columns against a numerical Jacobian of the mechanization, and refusals.
+// the plain 17-state layout, the scale-factor and the misalignment layouts, agreement with the
+// fast 17-state class, the scale-factor and misalignment F columns against a numerical Jacobian
+// of the mechanization, and refusals.
 
 #include "navmc/filter/augmented_tc_ekf.hpp"
 
@@ -28,19 +29,33 @@ using state::StateVec;
 
 const EarthModel& earth() { return EarthModel::wgs84(); }
 
-// True body motion and the IMU that measures it: measured = (1 + s) true + b (per axis).
+// True body motion and the IMU that measures it: measured = (I + diag(s) + M) true + b.
 const Eigen::Vector3d kOmegaTrue(0.01, -0.02, 0.05);
 const Eigen::Vector3d kForceTrue(0.5, 0.2, -9.81);
+
+Eigen::Matrix3d off_diagonal(double xy, double xz, double yx, double yz, double zx, double zy) {
+  Eigen::Matrix3d m;
+  m << 0.0, xy, xz, yx, 0.0, yz, zx, zy, 0.0;
+  return m;
+}
+
 const ImuScaleFactors kTrueScaleFactors{Eigen::Vector3d(300e-6, -200e-6, 500e-6),
-                                        Eigen::Vector3d(-100e-6, 400e-6, 250e-6)};
+                                        Eigen::Vector3d(-100e-6, 400e-6, 250e-6),
+                                        off_diagonal(2e-4, -1e-4, 3e-4, 1.5e-4, -2.5e-4, 0.5e-4),
+                                        off_diagonal(-1e-4, 2e-4, 0.5e-4, -3e-4, 1e-4, 2.5e-4)};
+
+Eigen::Matrix3d sensor_matrix(const Eigen::Vector3d& s, const Eigen::Matrix3d& m) {
+  return Eigen::Matrix3d::Identity() + Eigen::Matrix3d(s.asDiagonal()) + m;
+}
 
 ImuIncrement imu_step(double t, double dt) {
   const InertialBiases b = test::nominal_biases();
+  const ImuScaleFactors& e = kTrueScaleFactors;
   ImuIncrement imu;
   imu.t = t;
   imu.dt = dt;
-  imu.dtheta_ib_b = ((Eigen::Vector3d::Ones() + kTrueScaleFactors.s_g).cwiseProduct(kOmegaTrue) + b.b_g) * dt;
-  imu.dv_ib_b = ((Eigen::Vector3d::Ones() + kTrueScaleFactors.s_a).cwiseProduct(kForceTrue) + b.b_a) * dt;
+  imu.dtheta_ib_b = (sensor_matrix(e.s_g, e.m_g) * kOmegaTrue + b.b_g) * dt;
+  imu.dv_ib_b = (sensor_matrix(e.s_a, e.m_a) * kForceTrue + b.b_a) * dt;
   return imu;
 }
 
@@ -52,19 +67,35 @@ double scaled_cov_diff(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return worst;
 }
 
-// The layouts under test: plain 17, accel SF (random constant), gyro SF (Gauss-Markov), both.
+// The layouts under test: plain 17, accel SF (random constant), gyro SF (Gauss-Markov), both;
+// both misalignments (accel random constant, gyro Gauss-Markov) without and with both SF.
+constexpr int kLayoutVariants = 6;
 FilterConfig config_for(int variant) {
   FilterConfig cfg;
-  if (variant == 1 || variant == 3) {
+  if (variant == 1 || variant == 3 || variant == 5) {
     cfg.accel_scale_factor.estimated = true;
     cfg.accel_scale_factor.initial_sigma = 1e-3;
   }
-  if (variant == 2 || variant == 3) {
+  if (variant == 2 || variant == 3 || variant == 5) {
     cfg.gyro_scale_factor.estimated = true;
     cfg.gyro_scale_factor.process = {BiasModel::kGaussMarkov, 5e-4, 120.0, 0.0};
     cfg.gyro_scale_factor.initial_sigma = 5e-4;
   }
+  if (variant == 4 || variant == 5) {
+    cfg.accel_misalignment.estimated = true;
+    cfg.accel_misalignment.initial_sigma = 1e-3;
+    cfg.gyro_misalignment.estimated = true;
+    cfg.gyro_misalignment.process = {BiasModel::kGaussMarkov, 5e-4, 200.0, 0.0};
+    cfg.gyro_misalignment.initial_sigma = 5e-4;
+  }
   return cfg;
+}
+
+// The misalignment block's states as a vector (kMisalignmentElements order).
+Eigen::Matrix<double, 6, 1> off_diagonal_states(const Eigen::Matrix3d& m) {
+  Eigen::Matrix<double, 6, 1> v;
+  for (int k = 0; k < 6; ++k) v(k) = m(kMisalignmentElements[k][0], kMisalignmentElements[k][1]);
+  return v;
 }
 
 // Typical 1-sigma per state of cfg's layout (the 17 of filter_test_util, 1e-3 per scale factor).
@@ -98,11 +129,15 @@ Eigen::VectorXd correction(const AugmentedTcEkf& before, const AugmentedTcEkf& a
     dx.segment<3>(o) = before.scale_factors().s_a - after.scale_factors().s_a;
   if (const int o = l.offset_of("gyro_scale_factor"); o >= 0)
     dx.segment<3>(o) = before.scale_factors().s_g - after.scale_factors().s_g;
+  if (const int o = l.offset_of("accel_misalignment"); o >= 0)
+    dx.segment<6>(o) = off_diagonal_states(before.scale_factors().m_a - after.scale_factors().m_a);
+  if (const int o = l.offset_of("gyro_misalignment"); o >= 0)
+    dx.segment<6>(o) = off_diagonal_states(before.scale_factors().m_g - after.scale_factors().m_g);
   return dx;
 }
 
 TEST(AugmentedTcEkf, MatchesDenseReferenceForEveryLayout) {
-  for (int variant = 0; variant < 4; ++variant) {
+  for (int variant = 0; variant < kLayoutVariants; ++variant) {
     double worst_P_prop = 0.0, worst_P = 0.0, worst_dx = 0.0, worst_nis = 0.0, worst_sf = 0.0;
     int n_cases = 0;
     for (double gate : {0.0, 0.9999}) {
@@ -127,9 +162,14 @@ TEST(AugmentedTcEkf, MatchesDenseReferenceForEveryLayout) {
           ImuScaleFactors sf_hat;
           if (cfg.accel_scale_factor.estimated) sf_hat.s_a = kTrueScaleFactors.s_a + Eigen::Vector3d(4e-4, -3e-4, 2e-4);
           if (cfg.gyro_scale_factor.estimated) sf_hat.s_g = kTrueScaleFactors.s_g + Eigen::Vector3d(-2e-4, 1e-4, 3e-4);
+          if (cfg.accel_misalignment.estimated)
+            sf_hat.m_a = kTrueScaleFactors.m_a + off_diagonal(3e-4, 1e-4, -2e-4, 4e-4, -1e-4, 2e-4);
+          if (cfg.gyro_misalignment.estimated)
+            sf_hat.m_g = kTrueScaleFactors.m_g + off_diagonal(-2e-4, 3e-4, 1e-4, -1e-4, 2e-4, -3e-4);
           AugmentedTcEkf ekf(cfg, earth(), nav_hat, b_hat, c_hat, sf_hat, P0);
           reference::DenseReferenceTc ref(cfg, earth(), nav_hat, b_hat, c_hat, P0,
-                                          reference::Discretisation::kTaylor, sf_hat.s_a, sf_hat.s_g);
+                                          reference::Discretisation::kTaylor, sf_hat.s_a, sf_hat.s_g,
+                                          sf_hat.m_a, sf_hat.m_g);
           double t = nav_hat.t;
           for (int k = 0; k < 5; ++k) {
             t += 0.01;
@@ -156,20 +196,22 @@ TEST(AugmentedTcEkf, MatchesDenseReferenceForEveryLayout) {
           worst_P = std::max(worst_P, scaled_cov_diff(Eigen::MatrixXd(ekf.P()), ref.P()));
           worst_nis = std::max(worst_nis, std::abs(res.nis - nis_ref) / nis_ref);
           worst_sf = std::max({worst_sf, (ekf.scale_factors().s_a - ref.accel_scale_factor()).cwiseAbs().maxCoeff(),
-                               (ekf.scale_factors().s_g - ref.gyro_scale_factor()).cwiseAbs().maxCoeff()});
+                               (ekf.scale_factors().s_g - ref.gyro_scale_factor()).cwiseAbs().maxCoeff(),
+                               (ekf.scale_factors().m_a - ref.accel_misalignment()).cwiseAbs().maxCoeff(),
+                               (ekf.scale_factors().m_g - ref.gyro_misalignment()).cwiseAbs().maxCoeff()});
           ++n_cases;
         }
       }
     }
     std::printf("layout %d (%d states), %d cases: scaled P diff after propagation %.3e, after "
-                "update %.3e; correction diff %.3e sigma; NIS rel diff %.3e; SF diff %.3e\n",
+                "update %.3e; correction diff %.3e sigma; NIS rel diff %.3e; SF/misalignment diff %.3e\n",
                 variant, AugmentedOffsets::of(config_for(variant)).n, n_cases, worst_P_prop,
                 worst_P, worst_dx, worst_nis, worst_sf);
     EXPECT_LT(worst_P_prop, 1e-10) << variant;
     EXPECT_LT(worst_P, 1e-9) << variant;
     EXPECT_LT(worst_dx, 1e-9) << variant;
     EXPECT_LT(worst_nis, 1e-9) << variant;
-    EXPECT_LT(worst_sf, 1e-12) << variant;  // 1e-9 of a 1e-3 sigma
+    EXPECT_LT(worst_sf, 1e-12) << variant;  // 1e-9 of a 1e-3 sigma (SF and misalignment alike)
   }
 }
 
@@ -242,6 +284,11 @@ Eigen::VectorXd propagate_error(const FilterConfig& cfg, const Eigen::VectorXd& 
   ImuScaleFactors s_hat = s;
   if (off.accel_sf >= 0) s_hat.s_a += dx0.segment<3>(off.accel_sf);
   if (off.gyro_sf >= 0) s_hat.s_g += dx0.segment<3>(off.gyro_sf);
+  for (int k = 0; k < 6; ++k) {
+    const int r = kMisalignmentElements[k][0], c_ = kMisalignmentElements[k][1];
+    if (off.accel_misalignment >= 0) s_hat.m_a(r, c_) += dx0(off.accel_misalignment + k);
+    if (off.gyro_misalignment >= 0) s_hat.m_g(r, c_) += dx0(off.gyro_misalignment + k);
+  }
   AugmentedTcEkf ekf(cfg, earth(), nav_hat, b_hat, c_hat, s_hat, AugmentedTcEkf::initial_covariance(cfg));
   const auto decay = [](const BiasProcess& p, double h) {
     return p.model == BiasModel::kGaussMarkov ? std::exp(-h / p.tau) : 1.0;
@@ -262,9 +309,8 @@ Eigen::VectorXd propagate_error(const FilterConfig& cfg, const Eigen::VectorXd& 
       const ImuScaleFactors sp = ekf.scale_factors();
       ekf.propagate(meas);
       const Eigen::Matrix3d C_mid = 0.5 * (prev.C_b_e + ekf.nav().C_b_e);
-      const Eigen::Vector3d dv = (meas.dv_ib_b - bp.b_a * dt).cwiseQuotient(Eigen::Vector3d::Ones() + sp.s_a);
-      const Eigen::Vector3d dth =
-          (meas.dtheta_ib_b - bp.b_g * dt).cwiseQuotient(Eigen::Vector3d::Ones() + sp.s_g);
+      const Eigen::Vector3d dv = sensor_matrix(sp.s_a, sp.m_a).inverse() * (meas.dv_ib_b - bp.b_a * dt);
+      const Eigen::Vector3d dth = sensor_matrix(sp.s_g, sp.m_g).inverse() * (meas.dtheta_ib_b - bp.b_g * dt);
       AugmentedLinearization lin;
       lin.base.r_eb_e = ekf.nav().r_eb_e;
       lin.base.C_b_e = C_mid;
@@ -272,6 +318,11 @@ Eigen::VectorXd propagate_error(const FilterConfig& cfg, const Eigen::VectorXd& 
       lin.base.gravity_gradient = gravity_gradient(earth(), lin.base.r_eb_e);
       lin.C_diag_f = C_mid * (dv / dt).asDiagonal();
       lin.C_diag_omega = C_mid * (dth / dt).asDiagonal();
+      for (int k = 0; k < 6; ++k) {
+        const int r = kMisalignmentElements[k][0], c_ = kMisalignmentElements[k][1];
+        lin.C_M_f.col(k) = C_mid.col(r) * dv(c_) / dt;
+        lin.C_M_omega.col(k) = C_mid.col(r) * dth(c_) / dt;
+      }
       Fs->push_back(augmented_error_dynamics(cfg, earth(), off, lin));
     } else {
       ekf.propagate(meas);
@@ -287,6 +338,9 @@ Eigen::VectorXd propagate_error(const FilterConfig& cfg, const Eigen::VectorXd& 
   e.head<kNx>() = estimation_error(ekf.nav(), ekf.biases(), ekf.clock(), nav, b, c);
   if (off.accel_sf >= 0) e.segment<3>(off.accel_sf) = ekf.scale_factors().s_a - s.s_a;
   if (off.gyro_sf >= 0) e.segment<3>(off.gyro_sf) = ekf.scale_factors().s_g - s.s_g;
+  // The truth IMU has no misalignment (nominal M = 0, like the scale factors): the error is m_hat.
+  if (off.accel_misalignment >= 0) e.segment<6>(off.accel_misalignment) = off_diagonal_states(ekf.scale_factors().m_a);
+  if (off.gyro_misalignment >= 0) e.segment<6>(off.gyro_misalignment) = off_diagonal_states(ekf.scale_factors().m_g);
   return e;
 }
 
@@ -340,6 +394,50 @@ TEST(AugmentedTcEkf, ScaleFactorColumnsMatchNumericalJacobian) {
   EXPECT_LT(coarse.worst_rel, 3e-2);
   EXPECT_LT(fine.worst_rel, 1.5e-2);
   EXPECT_LT(fine.worst_abs, 0.2 * coarse.worst_abs);
+}
+
+TEST(AugmentedTcEkf, MisalignmentColumnsMatchNumericalJacobian) {
+  // Every optional core block on (35 states): the misalignment columns -C e_x f_y and
+  // +C e_x omega_y beside the scale-factor ones. Motion on all three axes, so each of the twelve
+  // columns is excited; a transposed element (xy for yx) or a wrong sign gives a relative error
+  // >= 1 that does not shrink with dt.
+  const FilterConfig cfg = config_for(5);
+  ASSERT_EQ(AugmentedOffsets::of(cfg).n, kMaxAugmentedStates);
+  const Eigen::Vector3d omega(0.02, -0.03, 0.1), f(1.5, -0.8, -10.5);
+  const JacobianResult coarse = jacobian_mismatch(cfg, 0.01, 100, omega, f);
+  const JacobianResult fine = jacobian_mismatch(cfg, 0.001, 1000, omega, f);
+  std::printf("augmented F (misalignments) vs numerical Phi: 10 ms max scaled %.3e, relative %.3e at (%d,%d); "
+              "1 ms %.3e, %.3e at (%d,%d)\n", coarse.worst_abs, coarse.worst_rel, coarse.i, coarse.j,
+              fine.worst_abs, fine.worst_rel, fine.i, fine.j);
+  EXPECT_LT(coarse.worst_rel, 3e-2);
+  EXPECT_LT(fine.worst_rel, 1.5e-2);
+  EXPECT_LT(fine.worst_abs, 0.2 * coarse.worst_abs);
+}
+
+TEST(AugmentedTcEkf, MisalignmentLayout) {
+  const FilterConfig cfg = config_for(5);
+  const state::Layout l = AugmentedTcEkf::layout_of(cfg);
+  EXPECT_EQ(l.size(), 35);
+  EXPECT_EQ(l.offset_of("accel_misalignment"), 23);
+  EXPECT_EQ(l.offset_of("gyro_misalignment"), 29);
+  EXPECT_EQ(l.state_names()[23], "accel_misalignment_xy");
+  EXPECT_EQ(l.state_names()[25], "accel_misalignment_yx");
+  EXPECT_EQ(l.state_names()[34], "gyro_misalignment_zy");
+  EXPECT_EQ(l.state_units()[30], "rad");
+  EXPECT_EQ(l.block_dof().back(), 6);
+  const AugMat P0 = AugmentedTcEkf::initial_covariance(cfg);
+  EXPECT_DOUBLE_EQ(P0(23, 23), 1e-6);
+  EXPECT_DOUBLE_EQ(P0(34, 34), 25e-8);
+  // A misalignment estimate with a diagonal, a missing P0 sigma (named with its unit).
+  ImuScaleFactors diag;
+  diag.m_a(1, 1) = 1e-4;
+  EXPECT_THROW(AugmentedTcEkf(cfg, earth(), test::nominal_nav(), {}, {}, diag, P0), std::invalid_argument);
+  FilterConfig bad = cfg;
+  bad.accel_misalignment.initial_sigma = 0.0;
+  ASSERT_TRUE(bad.validate().has_value());
+  EXPECT_NE(bad.validate()->find("accel_misalignment.initial_sigma must be finite and > 0 (rad)"), std::string::npos);
+  EXPECT_THROW(TightlyCoupledEkf(config_for(4), earth(), test::nominal_nav(), {}, {}, cfg.initial_covariance()),
+               std::invalid_argument);
 }
 
 TEST(AugmentedTcEkf, LayoutAndRefusals) {

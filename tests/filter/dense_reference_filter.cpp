@@ -76,7 +76,8 @@ Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg) {
 }
 
 int dense_state_count(const FilterConfig& cfg) {
-  return kN + (cfg.accel_scale_factor.estimated ? 3 : 0) + (cfg.gyro_scale_factor.estimated ? 3 : 0);
+  return kN + (cfg.accel_scale_factor.estimated ? 3 : 0) + (cfg.gyro_scale_factor.estimated ? 3 : 0) +
+         (cfg.accel_misalignment.estimated ? 6 : 0) + (cfg.gyro_misalignment.estimated ? 6 : 0);
 }
 
 Eigen::MatrixXd dense_augmented_dynamics(const FilterConfig& cfg, const EarthModel& earth,
@@ -97,6 +98,27 @@ Eigen::MatrixXd dense_augmented_dynamics(const FilterConfig& cfg, const EarthMod
   if (cfg.gyro_scale_factor.estimated) {
     F.block(6, next, 3, 3) = C * omega_b.asDiagonal();
     F.block(next, next, 3, 3) = -beta(cfg.gyro_scale_factor.process) * Eigen::Matrix3d::Identity();
+    next += 3;
+  }
+  // Misalignment m_rc: f_hat - f = -E_rc f, E_rc = e_r e_c^T, i.e. the column -C E_rc f = -C e_r f_c.
+  const int kRows[6] = {0, 0, 1, 1, 2, 2}, kCols[6] = {1, 2, 0, 2, 0, 1};
+  // (C E u)_i = sum_jl C_ij E_jl u_l, written out (no Eigen product of a 3-vector temporary).
+  const auto C_E_u = [&](int k, const Eigen::Vector3d& u, int i) {
+    double sum = 0.0;
+    for (int j = 0; j < 3; ++j)
+      for (int l = 0; l < 3; ++l) sum += C(i, j) * (j == kRows[k] && l == kCols[k] ? 1.0 : 0.0) * u(l);
+    return sum;
+  };
+  if (cfg.accel_misalignment.estimated) {
+    for (int k = 0; k < 6; ++k)
+      for (int i = 0; i < 3; ++i) F(3 + i, next + k) = -C_E_u(k, f_b, i);
+    F.block(next, next, 6, 6) = -beta(cfg.accel_misalignment.process) * Eigen::MatrixXd::Identity(6, 6);
+    next += 6;
+  }
+  if (cfg.gyro_misalignment.estimated) {
+    for (int k = 0; k < 6; ++k)
+      for (int i = 0; i < 3; ++i) F(6 + i, next + k) = C_E_u(k, omega_b, i);
+    F.block(next, next, 6, 6) = -beta(cfg.gyro_misalignment.process) * Eigen::MatrixXd::Identity(6, 6);
   }
   return F;
 }
@@ -106,11 +128,13 @@ Eigen::MatrixXd dense_augmented_process_noise(const FilterConfig& cfg) {
   Eigen::MatrixXd Qc = Eigen::MatrixXd::Zero(n, n);
   Qc.topLeftCorner(kN, kN) = dense_process_noise(cfg);
   int next = kN;
-  for (const ScaleFactorStates* sf : {&cfg.accel_scale_factor, &cfg.gyro_scale_factor}) {
+  for (const ScaleFactorStates* sf : {&cfg.accel_scale_factor, &cfg.gyro_scale_factor, &cfg.accel_misalignment,
+                                      &cfg.gyro_misalignment}) {
     if (!sf->estimated) continue;
-    Qc.block(next, next, 3, 3) =
-        cfg.process_noise_scale * sf->process.driving_psd() * Eigen::Matrix3d::Identity();
-    next += 3;
+    const int size = sf == &cfg.accel_scale_factor || sf == &cfg.gyro_scale_factor ? 3 : 6;
+    Qc.block(next, next, size, size) =
+        cfg.process_noise_scale * sf->process.driving_psd() * Eigen::MatrixXd::Identity(size, size);
+    next += size;
   }
   return Qc;
 }
@@ -177,18 +201,28 @@ DenseReferenceTc::DenseReferenceTc(const FilterConfig& cfg, const EarthModel& ea
                                    const NavState& nav0, const InertialBiases& biases0,
                                    const ClockState& clock0, const Eigen::MatrixXd& P0,
                                    Discretisation disc, const Eigen::Vector3d& s_a0,
-                                   const Eigen::Vector3d& s_g0)
+                                   const Eigen::Vector3d& s_g0, const Eigen::Matrix3d& m_a0,
+                                   const Eigen::Matrix3d& m_g0)
     : cfg_(cfg), earth_(&earth), nav_(nav0), biases_(biases0), clock_(clock0), s_a_(s_a0),
-      s_g_(s_g0), n_(dense_state_count(cfg)), P_(P0), dx_(Eigen::VectorXd::Zero(n_)), disc_(disc) {}
+      s_g_(s_g0), m_a_(m_a0), m_g_(m_g0), n_(dense_state_count(cfg)), P_(P0), dx_(Eigen::VectorXd::Zero(n_)),
+      disc_(disc) {}
 
 void DenseReferenceTc::propagate(const ImuIncrement& measured) {
   const double T = measured.dt;
   ImuIncrement c = measured;
   c.dv_ib_b -= biases_.b_a * T;
   c.dtheta_ib_b -= biases_.b_g * T;
-  for (int i = 0; i < 3; ++i) {
-    c.dv_ib_b(i) /= 1.0 + s_a_(i);
-    c.dtheta_ib_b(i) /= 1.0 + s_g_(i);
+  if (cfg_.accel_misalignment.estimated) {
+    const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() + Eigen::Matrix3d(s_a_.asDiagonal()) + m_a_;
+    c.dv_ib_b = A.partialPivLu().solve(c.dv_ib_b);
+  } else {
+    for (int i = 0; i < 3; ++i) c.dv_ib_b(i) /= 1.0 + s_a_(i);
+  }
+  if (cfg_.gyro_misalignment.estimated) {
+    const Eigen::Matrix3d A = Eigen::Matrix3d::Identity() + Eigen::Matrix3d(s_g_.asDiagonal()) + m_g_;
+    c.dtheta_ib_b = A.partialPivLu().solve(c.dtheta_ib_b);
+  } else {
+    for (int i = 0; i < 3; ++i) c.dtheta_ib_b(i) /= 1.0 + s_g_(i);
   }
   const NavState prev = nav_;
   nav_ = strapdown_update(*earth_, nav_, c);
@@ -204,6 +238,12 @@ void DenseReferenceTc::propagate(const ImuIncrement& measured) {
   }
   if (cfg_.gyro_scale_factor.process.model == BiasModel::kGaussMarkov) {
     s_g_ *= std::exp(-T / cfg_.gyro_scale_factor.process.tau);
+  }
+  if (cfg_.accel_misalignment.process.model == BiasModel::kGaussMarkov) {
+    m_a_ *= std::exp(-T / cfg_.accel_misalignment.process.tau);
+  }
+  if (cfg_.gyro_misalignment.process.model == BiasModel::kGaussMarkov) {
+    m_g_ *= std::exp(-T / cfg_.gyro_misalignment.process.tau);
   }
 
   const Eigen::Matrix3d C_mid = 0.5 * (prev.C_b_e + nav_.C_b_e);
@@ -261,7 +301,17 @@ double DenseReferenceTc::update(const GnssEpoch& epoch, const std::vector<bool>&
     s_a_ -= dx_.segment<3>(next);
     next += 3;
   }
-  if (cfg_.gyro_scale_factor.estimated) s_g_ -= dx_.segment<3>(next);
+  if (cfg_.gyro_scale_factor.estimated) {
+    s_g_ -= dx_.segment<3>(next);
+    next += 3;
+  }
+  const int kRows[6] = {0, 0, 1, 1, 2, 2}, kCols[6] = {1, 2, 0, 2, 0, 1};
+  if (cfg_.accel_misalignment.estimated) {
+    for (int k = 0; k < 6; ++k) m_a_(kRows[k], kCols[k]) -= dx_(next + k);
+    next += 6;
+  }
+  if (cfg_.gyro_misalignment.estimated)
+    for (int k = 0; k < 6; ++k) m_g_(kRows[k], kCols[k]) -= dx_(next + k);
   return nis;
 }
 

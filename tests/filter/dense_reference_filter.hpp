@@ -14,7 +14,10 @@
 /// states, then ds_a, then ds_g (state::Layout::tightly_coupled_augmented() order), with their
 /// own textbook terms: mechanization on (meas - b dt) / (1 + s) per axis, F(v, ds_a) =
 /// -C diag(f_b), F(psi, ds_g) = +C diag(omega_b), -beta on the diagonal, driving PSD in Qc,
-/// zero H columns, feedback s -= ds.
+/// zero H columns, feedback s -= ds. Misalignment blocks (accel_misalignment /
+/// gyro_misalignment) follow, six states each (xy, xz, yx, yz, zx, zy): mechanization on
+/// (I + diag(s) + M)^-1 (meas - b dt) by an LU solve, F(v, m_rc) = -C E_rc f_b,
+/// F(psi, m_rc) = +C E_rc omega_b (E_rc the unit matrix of element (r, c)), feedback m -= dm.
 /// Library target navmc_dense_reference (also linked by the benchmarks).
 
 #include "navmc/earth/earth_model.hpp"
@@ -41,7 +44,7 @@ Eigen::MatrixXd dense_error_dynamics(const FilterConfig& cfg, const EarthModel& 
 /// Textbook Qc (17x17).
 Eigen::MatrixXd dense_process_noise(const FilterConfig& cfg);
 
-/// State dimension of cfg's layout: 17 plus 3 per estimated scale-factor triad.
+/// State dimension of cfg's layout: 17 plus 3 per estimated scale-factor triad, 6 per misalignment block.
 int dense_state_count(const FilterConfig& cfg);
 
 /// Textbook F and Qc of cfg's (possibly augmented) layout; f_b, omega_b: mean corrected specific
@@ -72,7 +75,9 @@ class DenseReferenceTc {
                    const InertialBiases& biases0, const ClockState& clock0,
                    const Eigen::MatrixXd& P0, Discretisation disc = Discretisation::kTaylor,
                    const Eigen::Vector3d& s_a0 = Eigen::Vector3d::Zero(),
-                   const Eigen::Vector3d& s_g0 = Eigen::Vector3d::Zero());
+                   const Eigen::Vector3d& s_g0 = Eigen::Vector3d::Zero(),
+                   const Eigen::Matrix3d& m_a0 = Eigen::Matrix3d::Zero(),
+                   const Eigen::Matrix3d& m_g0 = Eigen::Matrix3d::Zero());
 
   /// One IMU step with covariance propagation over that step.
   void propagate(const ImuIncrement& measured);
@@ -86,6 +91,8 @@ class DenseReferenceTc {
   const ClockState& clock() const { return clock_; }
   const Eigen::Vector3d& accel_scale_factor() const { return s_a_; }
   const Eigen::Vector3d& gyro_scale_factor() const { return s_g_; }
+  const Eigen::Matrix3d& accel_misalignment() const { return m_a_; }
+  const Eigen::Matrix3d& gyro_misalignment() const { return m_g_; }
   const Eigen::MatrixXd& P() const { return P_; }
   /// Error-state correction dx of the last update (before feedback).
   const Eigen::VectorXd& last_correction() const { return dx_; }
@@ -97,6 +104,7 @@ class DenseReferenceTc {
   InertialBiases biases_;
   ClockState clock_;
   Eigen::Vector3d s_a_, s_g_;
+  Eigen::Matrix3d m_a_, m_g_;
   int n_;
   Eigen::MatrixXd P_;
   Eigen::VectorXd dx_;

@@ -51,6 +51,9 @@ TEST(FilterHotPath, AugmentedPropagateDoesNotAllocate) {
   FilterConfig cfg;
   cfg.accel_scale_factor.estimated = cfg.gyro_scale_factor.estimated = true;
   cfg.accel_scale_factor.initial_sigma = cfg.gyro_scale_factor.initial_sigma = 1e-3;
+  // Misalignment blocks: the largest core (kMaxAugmentedStates), full-matrix increment correction.
+  cfg.accel_misalignment.estimated = cfg.gyro_misalignment.estimated = true;
+  cfg.accel_misalignment.initial_sigma = cfg.gyro_misalignment.initial_sigma = 1e-3;
   // Range-error states too, occupied by one update before the count starts.
   cfg.range_errors.estimated = true;
   cfg.range_errors.sources = default_gps_errors();

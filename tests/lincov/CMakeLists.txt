@@ -42,3 +42,4 @@ set_tests_properties(lincov_cli_augmented_states PROPERTIES LABELS cli TIMEOUT 6
                      PASS_REGULAR_EXPRESSION "filter.states: \"range_errors\": LinCov does not model.*exit code 2")
 add_navmc_test(NAME lincov_scale_factor_test SOURCES scale_factor_test.cpp LABELS consistency
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
+add_navmc_test(NAME lincov_misalignment_test SOURCES misalignment_test.cpp LIBS TBB::tbb navmc_montecarlo TIMEOUT 60)

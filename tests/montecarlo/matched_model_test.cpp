@@ -101,6 +101,20 @@ coupling = "tight"
   const MatchedModel sf_small =
       with("matched-mems-scale-factor.toml", "states = [\"range_errors\", \"scale_factors\"]\naccel_scale_factor_sigma_ppm = 30\n");
   EXPECT_FALSE(sf_small.matched);
+  // Truth misalignments: modelled only by matched misalignment states (random constant, P0 the
+  // truth's per-run sigma).
+  const std::string mis = "matched-mems-misalignment.toml";
+  const MatchedModel m_sf = with(mis, "states = [\"range_errors\", \"scale_factors\"]\n");
+  EXPECT_FALSE(m_sf.matched);
+  EXPECT_NE(m_sf.reason.find("accel misalignment"), std::string::npos) << m_sf.reason;
+  EXPECT_NE(m_sf.reason.find("gyro misalignment"), std::string::npos) << m_sf.reason;
+  const MatchedModel m_all = with(mis, "states = [\"range_errors\", \"scale_factors\", \"misalignments\"]\n");
+  EXPECT_TRUE(m_all.matched) << m_all.reason;
+  const MatchedModel m_small =
+      with(mis, "states = [\"range_errors\", \"scale_factors\", \"misalignments\"]\ngyro_misalignment_sigma_mrad = 1\n");
+  EXPECT_FALSE(m_small.matched);
+  EXPECT_NE(m_small.reason.find("gyro misalignment"), std::string::npos) << m_small.reason;
+  EXPECT_EQ(m_small.reason.find("accel misalignment"), std::string::npos) << m_small.reason;
 }
 
 }  // namespace

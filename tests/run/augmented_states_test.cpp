@@ -74,6 +74,41 @@ TEST(AugmentedStates, BadKeysNameThemselves) {
   EXPECT_CONTAINS(parse_error(scenario("states = [\"scale_factors\"]\ncoupling = \"loose\"\n")), "tight");
 }
 
+TEST(AugmentedStates, MisalignmentsAreMatchedToTheTruthGradeOrKeyed) {
+  const Scenario s = parse(scenario("states = [\"scale_factors\", \"misalignments\"]\n", "matched-mems-misalignment.toml"));
+  ASSERT_TRUE(s.filter.accel_misalignment.estimated && s.filter.gyro_misalignment.estimated);
+  EXPECT_DOUBLE_EQ(s.filter.accel_misalignment.initial_sigma, 3e-3);
+  EXPECT_DOUBLE_EQ(s.filter.gyro_misalignment.initial_sigma, 3e-3);
+  EXPECT_EQ(s.filter.accel_misalignment.process.model, filter::BiasModel::kRandomConstant);
+  const Scenario k = parse(scenario(
+      "states = [\"gyro_misalignment\"]\ngyro_misalignment_sigma_arcsec = 100\n"
+      "gyro_misalignment_model = \"gauss-markov\"\ngyro_misalignment_tau_s = 900\n", "matched-mems-misalignment.toml"));
+  EXPECT_FALSE(k.filter.accel_misalignment.estimated);
+  ASSERT_TRUE(k.filter.gyro_misalignment.estimated);
+  EXPECT_NEAR(k.filter.gyro_misalignment.initial_sigma, 100.0 / 3600.0 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_EQ(k.filter.gyro_misalignment.process.model, filter::BiasModel::kGaussMarkov);
+  EXPECT_DOUBLE_EQ(k.filter.gyro_misalignment.process.tau, 900.0);
+  const Scenario mrad =
+      parse(scenario("states = [\"accel_misalignment\"]\naccel_misalignment_sigma_mrad = 0.5\n", "matched-mems-misalignment.toml"));
+  EXPECT_DOUBLE_EQ(mrad.filter.accel_misalignment.initial_sigma, 0.5e-3);
+}
+
+TEST(AugmentedStates, BadMisalignmentKeysNameThemselves) {
+  const std::string g = "matched-mems-misalignment.toml";
+  EXPECT_CONTAINS(parse_error(scenario("accel_misalignment_sigma_mrad = 1\n", g)), "accel_misalignment_sigma_mrad");
+  EXPECT_CONTAINS(parse_error(scenario("accel_misalignment_sigma_mrad = 1\n", g)), "needs \"accel_misalignment\"");
+  EXPECT_CONTAINS(parse_error(scenario("states = [\"misalignments\"]\ngyro_misalignment_model = \"gauss-markov\"\n", g)),
+                  "gyro_misalignment_tau_s");
+  EXPECT_CONTAINS(parse_error(scenario("states = [\"misalignments\"]\ngyro_misalignment_sigma_mrad = 1\n"
+                                       "gyro_misalignment_sigma_arcsec = 200\n", g)),
+                  "not both");
+  EXPECT_CONTAINS(parse_error(scenario("states = [\"misalignments\"]\naccel_misalignment_sigma_mrad = -1\n", g)),
+                  "accel_misalignment_sigma_mrad");
+  // A filter IMU without misalignment: the P0 key is required.
+  EXPECT_CONTAINS(parse_error(scenario("states = [\"gyro_misalignment\"]\n")), "gyro_misalignment_sigma_mrad");
+  EXPECT_CONTAINS(parse_error(scenario("states = [\"misalignment\"]\n", g)), "known: ");
+}
+
 TEST(AugmentedStates, RunEngineRunsTheAugmentedFilter) {
   const PreparedScenario p = prepare_scenario(parse(scenario("states = [\"scale_factors\"]\n")));
   const RunResult r = run_single(p, 0);

@@ -2,8 +2,8 @@
 /// @file
 /// The generic tightly coupled EKF: any layout beyond the fast 17-state one (tightly_coupled_ekf.hpp),
 /// dense but bounded. The state is the 17 states of state_layout.hpp followed by the optional
-/// blocks of state::Layout::tightly_coupled_augmented() (today: accelerometer and gyro scale
-/// factors). Storage is Eigen with a compile-time maximum dimension (kMaxAugmentedStates), so
+/// blocks of state::Layout::tightly_coupled_augmented() (accelerometer and gyro scale factors,
+/// accelerometer and gyro misalignments). Storage is Eigen with a compile-time maximum dimension (kMaxAugmentedStates), so
 /// no step allocates; every block contributes its own F columns, Q, H columns, mean dynamics and
 /// feedback (augmented_model.hpp).
 ///
@@ -15,6 +15,14 @@
 ///   d(dv)/d(ds_a) = -C_b_e diag(f_ib_b),   d(psi)/d(ds_g) = +C_b_e diag(omega_ib_b)
 /// with the signs of process_model.hpp (F_v,ba = -C_b_e, F_psi,bg = +C_b_e).
 /// Feedback: s_hat -= ds. The scale factors do not enter the GNSS measurements (H columns 0).
+///
+/// Misalignments (error dm = m_hat - m, the off-diagonal elements of M, measured =
+/// (I + S + M) true + b + n): with misalignment states a triad is corrected by the full matrix,
+///   f_hat = (I + S_hat_a + M_hat_a)^-1 (f_meas - b_hat_a)   (likewise omega_hat),
+/// so f_hat - f = -(I + S_hat + M_hat)^-1 (dS f + dM f + db) and, to first order at small
+/// S, M, d(f_hat - f)/d(m_xy) = -e_x f_y: the columns
+///   d(dv)/d(dm_a_xy) = -C_b_e e_x f_y,   d(psi)/d(dm_g_xy) = +C_b_e e_x omega_y
+/// (the scale-factor columns are the x = y case). Feedback m_hat -= dm; H columns 0.
 ///
 /// Per-satellite range errors (FilterConfig::range_errors, nuisance states): a separate block r
 /// after the dense core c above, one state per tracked satellite and modelled source, with
@@ -118,6 +126,9 @@ class AugmentedTcEkf {
   int n_ = 0;
   int i_sa_ = -1;  // offset of the accel scale-factor block, -1 if absent
   int i_sg_ = -1;  // gyro
+  int i_ma_ = -1;  // accel misalignment block, -1 if absent
+  int i_mg_ = -1;  // gyro misalignment
+  AugmentedOffsets off_;
   NavState nav_;
   InertialBiases biases_;
   ClockState clock_;
@@ -135,6 +146,9 @@ class AugmentedTcEkf {
   Eigen::Matrix3d acc_C_dt_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d acc_C_diag_dv_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d acc_C_diag_dtheta_ = Eigen::Matrix3d::Zero();
+  // and, with misalignment states, C e_x dv_y and C e_x dtheta_y (AugmentedLinearization::C_M_f).
+  Eigen::Matrix<double, 3, 6> acc_C_M_dv_ = Eigen::Matrix<double, 3, 6>::Zero();
+  Eigen::Matrix<double, 3, 6> acc_C_M_dtheta_ = Eigen::Matrix<double, 3, 6>::Zero();
   double acc_T_ = 0.0;
   int acc_steps_ = 0;
 

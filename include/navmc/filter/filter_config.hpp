@@ -44,6 +44,9 @@ struct BiasProcess {
 /// A scale-factor triad the augmented filter (augmented_tc_ekf.hpp) estimates: three states
 /// ds = s_hat - s (-, body axes), the same model on all three axes. The fast 15/17-state filters
 /// have no such states and refuse a configuration that asks for them.
+/// The same struct describes a misalignment block (MisalignmentStates): six states
+/// dm = m_hat - m (rad), the off-diagonal elements of the triad's cross-coupling matrix M;
+/// there `process` sigma and `initial_sigma` are in rad and rw_psd in rad^2/s.
 struct ScaleFactorStates {
   bool estimated = false;  ///< add the three states to the filter
   /// Process of the scale-factor error: random constant (no driving noise) or Gauss-Markov
@@ -53,6 +56,11 @@ struct ScaleFactorStates {
 
   bool operator==(const ScaleFactorStates&) const = default;
 };
+
+/// A misalignment block of the augmented filter: the six off-diagonal elements of a triad's
+/// cross-coupling matrix M (imu_error_model.hpp: measured = (I + S + M) true, M(x, y) couples the
+/// true axis y into the measured axis x), rad, same fields as ScaleFactorStates.
+using MisalignmentStates = ScaleFactorStates;
 
 /// Per-satellite range-error states of the augmented filter: for every tracked satellite one
 /// state per modelled correlated source (gps_error_sources.hpp), in the source's configured units
@@ -141,12 +149,16 @@ struct FilterConfig {
   /// Optional accelerometer / gyro scale-factor states (augmented filter only; off by default).
   ScaleFactorStates accel_scale_factor{};
   ScaleFactorStates gyro_scale_factor{};
+  /// Optional accelerometer / gyro misalignment states (augmented filter only; off by default).
+  MisalignmentStates accel_misalignment{};
+  MisalignmentStates gyro_misalignment{};
   /// Optional per-satellite range-error states (augmented filter only; off by default).
   RangeErrorStates range_errors{};
 
   /// True if any optional state is on, i.e. only the augmented filter implements this model.
   bool has_augmented_states() const {
-    return accel_scale_factor.estimated || gyro_scale_factor.estimated || range_errors.estimated;
+    return accel_scale_factor.estimated || gyro_scale_factor.estimated || accel_misalignment.estimated ||
+           gyro_misalignment.estimated || range_errors.estimated;
   }
 
   /// nullopt if valid, else a message naming the field and its unit.

@@ -35,10 +35,17 @@ class Layout {
   /// states, then the optional blocks switched on, in this order (offsets follow):
   ///   accel_scale_factor (3, "-"): ds_a = s_hat_a - s_a, body x, y, z
   ///   gyro_scale_factor  (3, "-"): ds_g = s_hat_g - s_g, body x, y, z
-  static Layout tightly_coupled_augmented(bool accel_scale_factor, bool gyro_scale_factor) {
+  ///   accel_misalignment (6, "rad"): dm_a = m_hat_a - m_a, elements xy, xz, yx, yz, zx, zy of M_a
+  ///   gyro_misalignment  (6, "rad"): dm_g = m_hat_g - m_g, likewise
+  /// (M: measured = (I + S + M) true; element xy, state `<block>_xy`, couples the true axis y
+  /// into the measured axis x.)
+  static Layout tightly_coupled_augmented(bool accel_scale_factor, bool gyro_scale_factor,
+                                          bool accel_misalignment = false, bool gyro_misalignment = false) {
     Layout l = tightly_coupled();
     if (accel_scale_factor) l.append_axes("accel_scale_factor", "-");
     if (gyro_scale_factor) l.append_axes("gyro_scale_factor", "-");
+    if (accel_misalignment) l.append_off_diagonal("accel_misalignment", "rad");
+    if (gyro_misalignment) l.append_off_diagonal("gyro_misalignment", "rad");
     return l;
   }
 
@@ -84,6 +91,17 @@ class Layout {
   void append_axes(const std::string& name, const std::string& unit) {
     LayoutBlock b{name, n_, 3, 3, {name + "_x", name + "_y", name + "_z"}, {unit, unit, unit}};
     n_ += 3;
+    blocks_.push_back(std::move(b));
+  }
+  // A six-state block of the off-diagonal elements of a body-axis matrix: name_xy, name_xz,
+  // name_yx, name_yz, name_zx, name_zy (row axis first).
+  void append_off_diagonal(const std::string& name, const std::string& unit) {
+    LayoutBlock b{name, n_, 6, 6, {}, {}};
+    for (const char* e : {"xy", "xz", "yx", "yz", "zx", "zy"}) {
+      b.names.push_back(name + "_" + e);
+      b.units.push_back(unit);
+    }
+    n_ += 6;
     blocks_.push_back(std::move(b));
   }
   std::vector<std::string> per_state(std::vector<std::string> LayoutBlock::*field) const {
