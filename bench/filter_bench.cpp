@@ -233,7 +233,8 @@ BENCHMARK(BM_FilterPerSimSecond_Production)
 
 // The same simulated second through the augmented filter: 17 + 6 scale-factor states in the dense
 // core and 4 range-error states per satellite (10 satellites: 40) in the separate block;
-// /states:17 is the generic class on the plain layout (no optional states).
+// /states:35 adds the 12 misalignment states to the core (17 + 6 + 12); /states:17 is the
+// generic class on the plain layout (no optional states).
 void BM_FilterPerSimSecond_Augmented(benchmark::State& state) {
   filter::FilterConfig cfg = bench_filter_config();
   cfg.covariance_interval_steps = static_cast<int>(state.range(1));
@@ -242,6 +243,10 @@ void BM_FilterPerSimSecond_Augmented(benchmark::State& state) {
     cfg.accel_scale_factor.initial_sigma = cfg.gyro_scale_factor.initial_sigma = 300e-6;
     cfg.range_errors.estimated = true;
     cfg.range_errors.sources = default_gps_errors();
+  }
+  if (state.range(0) > 23) {
+    cfg.accel_misalignment.estimated = cfg.gyro_misalignment.estimated = true;
+    cfg.accel_misalignment.initial_sigma = cfg.gyro_misalignment.initial_sigma = 0.2e-3;
   }
   filter::AugmentedTcEkf ekf(cfg, earth(), nominal_nav(), InertialBiases{}, kClock0, {},
                              filter::AugmentedTcEkf::initial_covariance(cfg));
@@ -268,6 +273,8 @@ BENCHMARK(BM_FilterPerSimSecond_Augmented)
     ->Args({17, 1})
     ->Args({23, 1})
     ->Args({23, 10})
+    ->Args({35, 1})
+    ->Args({35, 10})
     ->Unit(benchmark::kMicrosecond);
 
 #ifdef NAVMC_BENCH_HAVE_DENSE_REFERENCE

@@ -4,6 +4,7 @@
 #include "navmc/montecarlo/campaign.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -122,7 +123,8 @@ void apply_r_scale(Scenario& s, double scale) {
 void apply_q_scale(Scenario& s, double scale) { s.filter.process_noise_scale *= scale; }
 
 FilterStateBlocks parse_filter_states(const std::string& states) {
-  static const char* const kKnown = "none, accel_scale_factor, gyro_scale_factor, scale_factors, range_errors";
+  static const char* const kKnown = "none, accel_scale_factor, gyro_scale_factor, scale_factors, accel_misalignment, "
+                                    "gyro_misalignment, misalignments, range_errors";
   FilterStateBlocks b;
   if (states == "none") return b;
   std::size_t from = 0;
@@ -135,8 +137,11 @@ FilterStateBlocks parse_filter_states(const std::string& states) {
     seen.push_back(name);
     if (name == "accel_scale_factor" || name == "scale_factors") b.accel_scale_factor = true;
     if (name == "gyro_scale_factor" || name == "scale_factors") b.gyro_scale_factor = true;
+    if (name == "accel_misalignment" || name == "misalignments") b.accel_misalignment = true;
+    if (name == "gyro_misalignment" || name == "misalignments") b.gyro_misalignment = true;
     if (name == "range_errors") b.range_errors = true;
     if (name != "accel_scale_factor" && name != "gyro_scale_factor" && name != "scale_factors" &&
+        name != "accel_misalignment" && name != "gyro_misalignment" && name != "misalignments" &&
         name != "range_errors")
       throw ConfigError("filter_states \"" + states + "\": unknown state block \"" + name +
                         "\" (known: " + kKnown + "; join several with '+')");
@@ -161,6 +166,20 @@ filter::ScaleFactorStates matched_scale_factor(const InertialSensorErrors& imu, 
   return sf;
 }
 
+// Likewise for a misalignment block: P0 the largest per-run distribution of M's off-diagonals.
+filter::MisalignmentStates matched_misalignment(const InertialSensorErrors& imu, const char* triad) {
+  double sigma = 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      if (r != c) sigma = std::max(sigma, std::hypot(imu.misalignment(r, c), imu.misalignment_sigma));
+  if (!(sigma > 0.0))
+    throw ConfigError(std::string("filter_states: the filter's IMU has no ") + triad + " misalignment to estimate");
+  filter::MisalignmentStates m;
+  m.estimated = true;
+  m.initial_sigma = sigma;
+  return m;
+}
+
 }  // namespace
 
 void apply_filter_states(Scenario& s, const std::string& states) {
@@ -174,6 +193,10 @@ void apply_filter_states(Scenario& s, const std::string& states) {
                                               : filter::ScaleFactorStates{};
   f.gyro_scale_factor = b.gyro_scale_factor ? matched_scale_factor(filter_imu.gyro, "gyro")
                                             : filter::ScaleFactorStates{};
+  f.accel_misalignment = b.accel_misalignment ? matched_misalignment(filter_imu.accel, "accel")
+                                              : filter::MisalignmentStates{};
+  f.gyro_misalignment = b.gyro_misalignment ? matched_misalignment(filter_imu.gyro, "gyro")
+                                            : filter::MisalignmentStates{};
   f.range_errors = filter::RangeErrorStates{};
   if (!b.range_errors) return;
   f.range_errors.estimated = true;

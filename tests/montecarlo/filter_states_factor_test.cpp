@@ -51,6 +51,23 @@ TEST(FilterStatesFactor, EqualsTheScenarioStatesKey) {
   EXPECT_TRUE(grid.cells[2].scenario.filter.gyro_scale_factor.estimated);
 }
 
+TEST(FilterStatesFactor, MisalignmentsEqualTheScenarioStatesKey) {
+  std::string grid_text = campaign("filter_states = [\"scale_factors+misalignments\", \"gyro_misalignment\"]");
+  std::string both_text = campaign("", "states = [\"scale_factors\", \"misalignments\"]\n");
+  for (std::string* t : {&grid_text, &both_text})
+    t->replace(t->find("matched-mems-scale-factor.toml"), 30, "matched-mems-misalignment.toml");
+  const Campaign grid = parse_campaign_string(grid_text, "grid.toml", kCampaignDir);
+  const Campaign both = parse_campaign_string(both_text, "both.toml", kCampaignDir);
+  ASSERT_EQ(grid.cells.size(), 2u);
+  EXPECT_TRUE(grid.cells[0].scenario.filter == both.cells[0].scenario.filter);
+  EXPECT_DOUBLE_EQ(grid.cells[0].scenario.filter.accel_misalignment.initial_sigma, 3e-3);
+  EXPECT_FALSE(grid.cells[1].scenario.filter.accel_misalignment.estimated);
+  EXPECT_TRUE(grid.cells[1].scenario.filter.gyro_misalignment.estimated);
+  // The scale-factor grade has no misalignment: the cell is named.
+  const std::string msg = error_of(campaign("filter_states = [\"misalignments\"]"));
+  EXPECT_NE(msg.find("no accel misalignment"), std::string::npos) << msg;
+}
+
 TEST(FilterStatesFactor, BadLevelsNameTheKey) {
   std::string msg = error_of(campaign("filter_states = [\"none\", \"range_error\"]"));
   EXPECT_NE(msg.find("filter_states"), std::string::npos) << msg;

@@ -197,6 +197,8 @@ void apply_filter_states(Scenario& s, const std::string& states);
 struct FilterStateBlocks {
   bool accel_scale_factor = false;
   bool gyro_scale_factor = false;
+  bool accel_misalignment = false;
+  bool gyro_misalignment = false;
   bool range_errors = false;
 };
 FilterStateBlocks parse_filter_states(const std::string& states);
