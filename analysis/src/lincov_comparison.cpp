@@ -25,6 +25,22 @@ std::vector<std::array<double, 9>> read_ned(const h5::Id& g, const char* name) {
 
 }  // namespace
 
+LinCovValueBand lincov_value_band(double lincov_rms, double lincov_mean, double lincov_variance, long long runs,
+                                  double alpha) {
+  LinCovValueBand b;
+  if (!(lincov_mean * lincov_mean > 1e-12 * lincov_rms * lincov_rms)) {
+    const lincov::RmsBand r = lincov::rms_band(lincov_rms, runs, alpha);
+    b.lo = r.lo;
+    b.hi = r.hi;
+    return b;
+  }
+  const lincov::RmsBand r = lincov::rms_band(lincov_mean, std::sqrt(std::max(lincov_variance, 0.0)), runs, alpha);
+  b.lo = r.lo;
+  b.hi = r.hi;
+  b.non_central = true;
+  return b;
+}
+
 LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& cell, double alpha,
                                      std::optional<double> from_s, int n_blocks) {
   LinCovComparison out;
@@ -42,6 +58,13 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
   const std::vector<double> t = h5::read_all_double(h5::open_dataset(g, "time"));
   const auto lc = read_ned(g, "ned_rms");
   const auto fs = read_ned(g, "ned_sigma");
+  // LinCov's mean and variance (since_minor 3); without them the prediction is taken as zero-mean.
+  const bool has_mean = h5::exists(g, "ned_mean");
+  const auto mu = has_mean ? read_ned(g, "ned_mean") : std::vector<std::array<double, 9>>(lc.size());
+  std::vector<std::array<double, 9>> var = has_mean && h5::exists(g, "ned_variance") ? read_ned(g, "ned_variance") : lc;
+  if (!has_mean || !h5::exists(g, "ned_variance"))
+    for (std::size_t j = 0; j < var.size(); ++j)
+      for (std::size_t c = 0; c < 9; ++c) var[j][c] = lc[j][c] * lc[j][c] - mu[j][c] * mu[j][c];
   const CellStats st = file.stats(cell);
   if (st.time.empty()) return out;
   long long runs = -1;
@@ -61,7 +84,8 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
   out.present = true;
   out.runs = runs;
   out.tests = static_cast<int>(pairs.size()) * 9;
-  const lincov::RmsBand band = lincov::rms_ratio_band(runs, alpha / out.tests);
+  const double alpha_test = alpha / out.tests;
+  const lincov::RmsBand band = lincov::rms_ratio_band(runs, alpha_test);
   out.band_lo = band.lo;
   out.band_hi = band.hi;
   const std::size_t nb = std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(n_blocks), pairs.size()));
@@ -86,7 +110,14 @@ LinCovComparison compare_with_lincov(const CampaignFile& file, const CellInfo& c
       const double r = ens[c] / lc[j][c];
       b.ratio_min[c] = std::min(b.ratio_min[c], r);
       b.ratio_max[c] = std::max(b.ratio_max[c], r);
-      if (!(r >= band.lo && r <= band.hi)) {
+      const LinCovValueBand vb = lincov_value_band(lc[j][c], mu[j][c], var[j][c], runs, alpha_test);
+      if (vb.non_central) {
+        ++b.non_central[c];
+        ++out.non_central_tests;
+      }
+      // The central test stays on the ratio (a zero LinCov RMS is outside, as before).
+      const bool inside = vb.non_central ? ens[c] >= vb.lo && ens[c] <= vb.hi : r >= band.lo && r <= band.hi;
+      if (!inside) {
         ++b.outside[c];
         ++out.outside;
       }
@@ -110,6 +141,12 @@ std::string lincov_markdown(const LinCovComparison& c) {
       "**{} of {} outside** against LinCov; against the filter's own σ {} of {} outside.\n\n",
       c.time.size(), c.runs, c.band_lo, c.band_hi, c.runs, c.tests, c.alpha, c.outside, c.tests, c.filter_outside,
       c.tests);
+  md += c.non_central_tests == 0
+            ? "Band: central (LinCov predicts a zero mean for every value).\n\n"
+            : fmt::format("Band: **non-central** for {} of {} values, where LinCov predicts a non-zero mean m (fixed "
+                          "initial or IMU errors): N·RMS²/sd² ~ non-central χ²(N, N·m²/sd²), sd² LinCov's variance "
+                          "(marked ⁿᶜ below); central for the others. The filter's σ keeps the central band.\n\n",
+                          c.non_central_tests, c.tests);
   md += c.outside == 0
             ? "The ensemble agrees with the linear covariance analysis: the linear model describes this cell.\n\n"
             : "**Nonlinearity diagnostic:** the ensemble leaves LinCov's sampling band. LinCov linearises about the "
@@ -124,7 +161,8 @@ std::string lincov_markdown(const LinCovComparison& c) {
   for (const LinCovBlock& b : c.blocks) {
     md += fmt::format("| {:.0f}–{:.0f} |", b.t0, b.t1);
     for (std::size_t i = 0; i < 9; ++i)
-      md += fmt::format(" {:.2f}–{:.2f}{} |", b.ratio_min[i], b.ratio_max[i], b.outside[i] ? fmt::format(" (**{} out**)", b.outside[i]) : "");
+      md += fmt::format(" {:.2f}–{:.2f}{}{} |", b.ratio_min[i], b.ratio_max[i], b.non_central[i] ? "ⁿᶜ" : "",
+                        b.outside[i] ? fmt::format(" (**{} out**)", b.outside[i]) : "");
     md += "\n";
   }
   md += "\n(ranges of ensemble RMS / LinCov RMS over each block of epochs)\n\n";

@@ -244,13 +244,16 @@ Json lincov_json(const LinCovComparison& c) {
   j["alpha_family"] = c.alpha;
   j["ratio_band"] = Json::array({c.band_lo, c.band_hi});
   j["tests"] = c.tests;
+  // Which band the values were tested against: the non-central one where LinCov's mean is non-zero.
+  j["band"] = c.non_central_tests == 0 ? "central" : c.non_central_tests == c.tests ? "non-central" : "mixed";
+  j["non_central_tests"] = c.non_central_tests;
   j["outside"] = c.outside;
   j["filter_sigma_outside"] = c.filter_outside;
   j["components"] = kNedComponentNames;
   Json blocks = Json::array();
   for (const LinCovBlock& b : c.blocks)
     blocks.push_back({{"t_s", Json::array({b.t0, b.t1})}, {"ratio_min", b.ratio_min}, {"ratio_max", b.ratio_max},
-                      {"outside", b.outside}});
+                      {"outside", b.outside}, {"non_central", b.non_central}});
   j["blocks"] = blocks;
   return j;
 }

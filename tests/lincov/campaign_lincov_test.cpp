@@ -3,17 +3,22 @@
 // with 40 runs each: the matched cell's ensemble agrees with LinCov and with the filter; the
 // r_scale = 0.5 cell's ensemble agrees with LinCov and rejects the filter's own sigma; the
 // loosely coupled cell has its LinCov prediction too and agrees with it. A cell whose LinCov
-// group has only the `unsupported` reason is "no verdict".
+// group has only the `unsupported` reason is "no verdict". Where LinCov predicts a mean, the
+// band is the non-central one.
 #include <gtest/gtest.h>
 
 #include "navmc/analysis/campaign_file.hpp"
 #include "navmc/analysis/lincov_comparison.hpp"
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/campaign_runner.hpp"
+#include "navmc/montecarlo/h5.hpp"
+#include "navmc/lincov/sampling_band.hpp"
 
 #include <unistd.h>
 
 #include <filesystem>
+#include <array>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -101,6 +106,107 @@ TEST(CampaignLinCov, AugmentedStatesCellIsUnsupportedAndTheCampaignGoesOn) {
   EXPECT_NE(a.unsupported.find("filter.states: \"range_errors\""), std::string::npos) << a.unsupported;
   EXPECT_STREQ(analysis::lincov_outcome(a), "no verdict");
   fs::remove_all(dir);
+}
+
+// Where LinCov predicts a mean (fixed errors), the ensemble RMS scatters far less than the
+// central chi-square band of the second moment allows: the analysis must use the non-central
+// band. A short campaign's LinCov group is rewritten to a constructed prediction: every value has
+// LinCov RMS = ensemble RMS / 0.9 with mean 0.999 RMS. The central band (20 runs, Bonferroni
+// over 99 values at alpha 0.01: about [0.5, 1.6]) contains the ratio 0.9, the non-central one
+// (sd = 0.045 RMS: about [0.95, 1.05]) does not; with LinCov RMS = ensemble RMS both agree.
+TEST(CampaignLinCov, NonZeroLinCovMeanUsesTheNonCentralBand) {
+  const std::string text =
+      "name = \"lincov-mean\"\nseed = 5\nruns = 20\n[scenario]\nname = \"mean\"\n"
+      "[scenario.trajectory]\nsource = \"segments\"\nstart_lat_deg = 52.0\nstart_lon_deg = -1.0\n"
+      "start_height_m = 1000.0\nspeed_mps = 80.0\nheading_deg = 30.0\n"
+      "[[scenario.trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 3.0\nduration_s = 10.0\n"
+      "[scenario.filter]\ncoupling = \"tight\"\n"
+      "[output]\nrecord_interval_s = 1.0\nlincov = true\ninnovations = false\n";
+  const mc::Campaign c = mc::parse_campaign_string(text, "lincov-mean.toml",
+                                                   std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
+  const fs::path dir = fs::temp_directory_path() / ("navmc_lincov_mean_campaign_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  mc::RunOptions o;
+  o.output_path = (dir / "c.h5").string();
+  o.force = true;
+  o.threads = 2;
+  ASSERT_TRUE(mc::run_campaign(c, o).complete);
+  std::vector<double> ens;
+  std::string group;
+  {
+    const analysis::CampaignFile file(o.output_path);
+    ASSERT_EQ(file.cells().size(), 1u);
+    group = file.cells().front().group + "/lincov";
+    ens = file.stats(file.cells().front()).ned_rms;
+  }
+  const auto rewrite = [&](double ratio, double mean_fraction) {
+    const mc::h5::Id f = mc::h5::open_file(o.output_path, true);
+    const mc::h5::Id g = mc::h5::open_group(f, group);
+    const std::vector<double> t = mc::h5::read_all_double(mc::h5::open_dataset(g, "time"));
+    ASSERT_EQ(ens.size(), 9 * t.size());
+    std::vector<double> rms(ens.size()), mean(ens.size()), var(ens.size());
+    for (std::size_t i = 0; i < ens.size(); ++i) {
+      rms[i] = ens[i] / ratio;
+      mean[i] = mean_fraction * rms[i];
+      var[i] = rms[i] * rms[i] - mean[i] * mean[i];
+    }
+    const std::vector<hsize_t> start{0, 0}, count{t.size(), 9};
+    mc::h5::write(mc::h5::open_dataset(g, "ned_rms"), start, count, rms.data());
+    mc::h5::write(mc::h5::open_dataset(g, "ned_mean"), start, count, mean.data());
+    mc::h5::write(mc::h5::open_dataset(g, "ned_variance"), start, count, var.data());
+  };
+  rewrite(0.9, 0.999);
+  {
+    const analysis::CampaignFile file(o.output_path);
+    const analysis::LinCovComparison a = analysis::compare_with_lincov(file, file.cells().front(), 0.01);
+    ASSERT_TRUE(a.present);
+    EXPECT_EQ(a.runs, 20);
+    EXPECT_EQ(a.tests, 11 * 9);
+    // The ratio is inside the central band, so only the non-central band can reject it.
+    EXPECT_LT(a.band_lo, 0.9);
+    EXPECT_EQ(a.non_central_tests, a.tests);
+    EXPECT_EQ(a.outside, a.tests);
+    EXPECT_STREQ(analysis::lincov_outcome(a), "disagrees");
+    EXPECT_NE(analysis::lincov_markdown(a).find("non-central"), std::string::npos);
+  }
+  rewrite(1.0, 0.999);
+  {
+    const analysis::CampaignFile file(o.output_path);
+    const analysis::LinCovComparison a = analysis::compare_with_lincov(file, file.cells().front(), 0.01);
+    ASSERT_TRUE(a.present);
+    EXPECT_EQ(a.non_central_tests, a.tests);
+    EXPECT_EQ(a.outside, 0);
+    EXPECT_STREQ(analysis::lincov_outcome(a), "agrees");
+  }
+  // A zero mean keeps the central band (the matched cells above).
+  rewrite(0.9, 0.0);
+  {
+    const analysis::CampaignFile file(o.output_path);
+    const analysis::LinCovComparison a = analysis::compare_with_lincov(file, file.cells().front(), 0.01);
+    EXPECT_EQ(a.non_central_tests, 0);
+    EXPECT_EQ(a.outside, 0);
+  }
+  fs::remove_all(dir);
+}
+
+// The per-value band: central for a zero mean (the ratio band times the RMS), non-central and
+// narrower for a mean that dominates the RMS, deterministic [|m|, |m|] for a zero variance.
+TEST(CampaignLinCov, ValueBandIsCentralOnlyForAZeroMean) {
+  const lincov::RmsBand r = lincov::rms_ratio_band(20, 1e-4);
+  const analysis::LinCovValueBand c = analysis::lincov_value_band(2.0, 0.0, 4.0, 20, 1e-4);
+  EXPECT_FALSE(c.non_central);
+  EXPECT_DOUBLE_EQ(c.lo, 2.0 * r.lo);
+  EXPECT_DOUBLE_EQ(c.hi, 2.0 * r.hi);
+  const analysis::LinCovValueBand n = analysis::lincov_value_band(2.0, -1.998, 4.0 - 1.998 * 1.998, 20, 1e-4);
+  EXPECT_TRUE(n.non_central);
+  EXPECT_GT(n.lo, 2.0 * r.lo);
+  EXPECT_LT(n.hi, 2.0 * r.hi);
+  EXPECT_LT(n.lo, 2.0);
+  EXPECT_GT(n.hi, 2.0);
+  const analysis::LinCovValueBand d = analysis::lincov_value_band(2.0, 2.0, 0.0, 20, 1e-4);
+  EXPECT_TRUE(d.non_central);
+  EXPECT_DOUBLE_EQ(d.lo, 2.0);
+  EXPECT_DOUBLE_EQ(d.hi, 2.0);
 }
 
 }  // namespace
