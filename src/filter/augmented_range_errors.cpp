@@ -9,10 +9,10 @@
 
 namespace navmc::filter {
 
-void AugmentedTcEkf::setup_range_block() {
-  if (!cfg_.range_errors.estimated) return;
+int range_error_sources(const RangeErrorStates& r, std::array<RangeErrorSourceModel, kGpsErrorSourceCount>& out) {
+  int n = 0;
   for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
-    const GaussMarkovConfig& g = cfg_.range_errors.sources[e];
+    const GaussMarkovConfig& g = r.sources[e];
     if (!(g.enabled && g.sigma > 0.0)) continue;
     const GpsErrorSourceSpec& spec = kGpsErrorSources[e];
     // Common-scope sources would map onto one shared state; the table has none today.
@@ -20,9 +20,15 @@ void AugmentedTcEkf::setup_range_block() {
       throw std::invalid_argument(std::string("range_errors: source ") + spec.key +
                                   " is common to all satellites; only per-satellite sources are modelled");
     }
-    src_[static_cast<std::size_t>(n_src_)] = {e, spec.pseudorange_sign, g.sigma, g.tau, SlantMap(spec)};
-    ++n_src_;
+    out[static_cast<std::size_t>(n)] = {e, spec.pseudorange_sign, g.sigma, g.tau, SlantMap(spec)};
+    ++n;
   }
+  return n;
+}
+
+void AugmentedTcEkf::setup_range_block() {
+  if (!cfg_.range_errors.estimated) return;
+  n_src_ = range_error_sources(cfg_.range_errors, src_);
   const int max_r = kMaxRangeSatellites * n_src_;
   r_hat_ = Eigen::VectorXd::Zero(max_r);
   dx_r_ = Eigen::VectorXd::Zero(max_r);
@@ -37,8 +43,8 @@ void AugmentedTcEkf::propagate_range_block(const AugMat& Phi, double T) {
   double phi[kGpsErrorSourceCount], q[kGpsErrorSourceCount];
   for (int e = 0; e < n_src_; ++e) {
     const RangeSource& s = src_[static_cast<std::size_t>(e)];
-    phi[e] = std::exp(-T / s.tau);
-    q[e] = s.sigma * s.sigma * (1.0 - phi[e] * phi[e]);
+    phi[e] = s.phi(T);
+    q[e] = s.q(phi[e]);
   }
   // P_cr' = Phi P_cr diag(phi), P_rr' = (phi phi^T) o P_rr + Q_r.
   work_.topLeftCorner(n_, m).noalias() = Phi * P_cr_.topLeftCorner(n_, m);
@@ -105,9 +111,7 @@ double AugmentedTcEkf::range_prediction(int slot, double elevation, double* h_r)
   double sum = 0.0;
   for (int e = 0; e < n_src_; ++e) {
     const RangeSource& s = src_[static_cast<std::size_t>(e)];
-    // H entry: d(pseudorange) / d(state) = sign F(el), F from the source's slant map at a unit
-    // configured value.
-    h_r[e] = s.sign * s.map.slant_value(s.map.state_scale(1.0), 1.0, sin_el, cos2_el);
+    h_r[e] = s.h(sin_el, cos2_el);
     sum += h_r[e] * r_hat_(range_column(slot, e));
   }
   return sum;

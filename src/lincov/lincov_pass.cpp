@@ -1,111 +1,39 @@
 // One LinCov pass (lincov.hpp): the augmented second-moment recursion beside the filter's P_f.
 #include "navmc/lincov/lincov.hpp"
 
-#include "augmented_state.hpp"
 #include "initial_condition.hpp"
+#include "pass.hpp"
 
 #include "navmc/config/toml_table.hpp"
 #include "navmc/filter/augmented_model.hpp"
 #include "navmc/filter/augmented_tc_ekf.hpp"
 #include "navmc/filter/loosely_coupled_ekf.hpp"
 #include "navmc/filter/process_model.hpp"
+#include "navmc/filter/range_error_model.hpp"
 #include "navmc/filter/state_layout.hpp"
 #include "navmc/filter/tc_measurement_model.hpp"
 #include "navmc/filter/tightly_coupled_ekf.hpp"
 #include "navmc/gnss/lsq_solution.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace navmc::lincov {
 
-using detail::TruthDescription;
-using detail::UComponent;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 std::optional<std::string> lincov_unsupported(const Scenario& s) {
   // Every coupling, init mode and fixed initial error of the 15/17-state filters and the
-  // augmented filter's scale-factor blocks are modelled. The range-error block is not (its eps
-  // part would need the filter's per-satellite slots beside the truth's r states): analysing it
-  // as the filter without that block would predict another filter, so it is refused by name.
+  // augmented filter's scale-factor and range-error blocks are modelled.
   if (s.record.every_n_imu_steps > 0)
     return "record.every_n_imu_steps: LinCov records at GPS epochs only (use record.every_n_gps_epochs)";
-  if (!s.filter.range_errors.estimated) return std::nullopt;
-  return std::string("filter.states: \"range_errors\": LinCov does not model the augmented filter's ") +
-         "range-error states (the scale-factor states are modelled)";
+  return std::nullopt;
 }
 
-namespace {
-
-// A range-error state: one correlated GPS source on one satellite.
-struct RangeSlot {
-  int prn;
-  int source;
-};
-
-class Pass {
- public:
-  Pass(const Scenario& s, const NominalPass& nom, const SourceMask& mask, const EarthModel& earth, int imu_axis)
-      : s_(s), nom_(nom), mask_(mask), earth_(earth), axis_(imu_axis), truth_(detail::describe_truth(s)), nf_(truth_.n_f),
-        nbase_(truth_.n_base), tight_(nbase_ == state::kNx) {
-    for (const UComponent& u : truth_.imu)
-      if (in_u(u)) u_.push_back(u);
-    nu_ = static_cast<int>(u_.size());
-    for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
-      gps_on_[e] = truth_.gps_active[e] && on(detail::gps_group(e));
-      gps_phi_[e] = gps_on_[e] ? std::exp(-nom_.gps_interval / truth_.gps_tau[e]) : 0.0;
-    }
-    initialise();
-  }
-
-  LinCovResult run();
-
- private:
-  bool on(SourceGroup g) const { return has(mask_, g); }
-  // The random part of an IMU component is on: its group is, and its body axis when split.
-  bool on_u(const UComponent& u) const { return on(u.random_group) && (axis_ < 0 || u.c.row == axis_); }
-  bool axis_on(std::size_t i) const { return axis_ < 0 || static_cast<int>(i) == axis_; }
-  // Whether an IMU component gets a u state in this pass (same order as truth_.imu).
-  bool in_u(const UComponent& u) const {
-    return u.kept && (on_u(u) || (u.c.mean != 0.0 && on(SourceGroup::kDeterministicImu)));
-  }
-  int n() const { return static_cast<int>(C_.rows()); }
-  void initialise();
-  void propagate(const NominalInterval& iv);
-  void continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector<int>& sub) const;
-  void update(const NominalEpoch& ep);
-  void tight_update(const NominalEpoch& ep);
-  void loose_update(const NominalEpoch& ep);
-  void add_noise_states(const NominalEpoch& ep);
-  void scalar_update(const VectorXd& h, double R_f, double R_true);
-  void add_range_states(const NominalEpoch& ep);
-  void drop_range_states(std::int64_t epoch_index);
-  void lsq_initialise();
-  void drop_noise_states();
-
-  const Scenario& s_;
-  const NominalPass& nom_;
-  SourceMask mask_;
-  const EarthModel& earth_;
-  int axis_;  // -1: all IMU axes; 0..2: only that body axis of the IMU groups
-  TruthDescription truth_;
-  int nf_;     // filter states (the eps part of z)
-  int nbase_;  // recorded base states: 17 (tight) or 15 (loose, INS-only)
-  bool tight_;
-  int nu_ = 0;
-  std::vector<UComponent> u_;
-  std::vector<RangeSlot> r_;
-  std::array<bool, kGpsErrorSourceCount> gps_on_{};
-  std::array<double, kGpsErrorSourceCount> gps_phi_{};
-  MatrixXd C_;   // E[z z^T]
-  VectorXd m_;   // E[z]: the deterministic part, through the same maps without noise
-  MatrixXd Pf_;  // filter covariance
-  int max_aug_ = 0;
-  // filter.init = "lsq": the t = 0 tracking noise of every satellite (pseudorange, rate), the last
-  // n_noise_ states of z until the t = 0 update has used it (it is in the fix and in that update).
-  int n_noise_ = 0;
-};
+namespace detail {
 
 void Pass::initialise() {
   const int n0 = nf_ + nu_;
@@ -195,7 +123,8 @@ void Pass::lsq_initialise() {
       if (clock) T(state::kClkBias, col) += scale * Ap(3, j);
     };
     for (std::size_t k = 0; k < r_.size(); ++k)
-      if (r_[k].prn == sat.obs.prn) add(nf_ + nu_ + static_cast<int>(k), sat.slant[static_cast<std::size_t>(r_[k].source)]);
+      if (!r_[k].channel && r_[k].prn == sat.obs.prn)
+        add(nf_ + nu_ + static_cast<int>(k), sat.slant[static_cast<std::size_t>(r_[k].source)]);
     add(base + 2 * j, 1.0);
     if (vel_ok) {
       T.block<3, 1>(state::kVel, base + 2 * j + 1) = Av.col(j).head<3>();
@@ -272,13 +201,13 @@ void Pass::continuous_noise(const NominalInterval& iv, MatrixXd& Qc, std::vector
   }
 }
 
-void Pass::propagate(const NominalInterval& iv) {
+// P_f over the interval, as the filter propagates it; returns the filter's F of the core states.
+MatrixXd Pass::propagate_filter(const NominalInterval& iv) {
   const double T = iv.T;
-  if (!(T > 0.0)) return;
   // Filter covariance: the filter's own propagation (block-structured for the 15/17 states; the
   // augmented filter's F, Qc and discretisation for its optional blocks).
   MatrixXd F;
-  if (nf_ > nbase_) {
+  if (nf_ > nbase_ || n_fsrc_ > 0) {
     filter::AugmentedLinearization lin;
     lin.base = iv.lp;
     // Column i of C_b_e diag(f_ib_b) is element (i, i) of sum_C_dv (nominal.hpp) over T.
@@ -289,8 +218,24 @@ void Pass::propagate(const NominalInterval& iv) {
     const filter::AugMat Fa = filter::augmented_error_dynamics(s_.filter, earth_, truth_.offsets, lin);
     filter::AugMat Phi, Qd;
     filter::discretize_augmented(Fa, filter::augmented_process_noise(s_.filter, truth_.offsets), T, Phi, Qd);
-    Pf_ = Phi * Pf_ * Phi.transpose() + Qd;
-    Pf_ = 0.5 * (Pf_ + Pf_.transpose()).eval();
+    const MatrixXd Pcc = Phi * Pf_.topLeftCorner(nf_, nf_) * Phi.transpose() + Qd;
+    Pf_.topLeftCorner(nf_, nf_) = 0.5 * (Pcc + Pcc.transpose());
+    // The filter's channels (augmented_tc_ekf.hpp): P_cr' = Phi P_cr diag(phi), P_rr' = (phi phi^T) o P_rr + Q_r.
+    const int m = static_cast<int>(ch_z_.size());
+    if (m > 0) {
+      VectorXd phi(m), q(m);
+      for (int j = 0; j < m; ++j) {
+        const RangeSlot& r = r_[static_cast<std::size_t>(ch_z_[static_cast<std::size_t>(j)] - nf_ - nu_)];
+        const filter::RangeErrorSourceModel& fs = fsrc_[static_cast<std::size_t>(r.source)];
+        phi(j) = fs.phi(T);
+        q(j) = fs.q(phi(j));
+      }
+      const MatrixXd Pcr = Phi * Pf_.topRightCorner(nf_, m) * phi.asDiagonal();
+      Pf_.topRightCorner(nf_, m) = Pcr;
+      Pf_.bottomLeftCorner(m, nf_) = Pcr.transpose();
+      Pf_.bottomRightCorner(m, m) = phi.asDiagonal() * Pf_.bottomRightCorner(m, m) * phi.asDiagonal();
+      Pf_.bottomRightCorner(m, m).diagonal() += q;
+    }
     F = Fa;
   } else if (tight_) {
     state::StateCov P = Pf_;
@@ -303,6 +248,14 @@ void Pass::propagate(const NominalInterval& iv) {
     Pf_ = P;
     F = filter::error_dynamics(s_.filter, earth_, iv.lp).topLeftCorner(nf_, nf_);
   }
+  return F;
+}
+
+void Pass::propagate(const NominalInterval& iv) {
+  const double T = iv.T;
+  if (!(T > 0.0)) return;
+  const MatrixXd F = propagate_filter(iv);
+  propagate_channels(T);
   const MatrixXd FT = F * T;
   const MatrixXd Phi_f = MatrixXd::Identity(nf_, nf_) + FT + 0.5 * FT * FT;
   // F_fu and the u dynamics.
@@ -326,7 +279,9 @@ void Pass::propagate(const NominalInterval& iv) {
       }
     }
   }
-  for (std::size_t k = 0; k < r_.size(); ++k) d(nu_ + static_cast<int>(k)) = gps_phi_[static_cast<std::size_t>(r_[k].source)];
+  for (std::size_t k = 0; k < r_.size(); ++k)
+    d(nu_ + static_cast<int>(k)) = r_[k].channel ? fsrc_[static_cast<std::size_t>(r_[k].source)].phi(T)
+                                                 : gps_phi_[static_cast<std::size_t>(r_[k].source)];
   const MatrixXd Phi_fu = F_fu * T + 0.5 * T * T * (F * F_fu - F_fu * beta.asDiagonal());
 
   // Phi C Phi^T on the block structure: eps rows mix, u and r rows scale.
@@ -364,55 +319,49 @@ void Pass::propagate(const NominalInterval& iv) {
   for (int a = 0; a < ns; ++a)
     for (int b = 0; b < ns; ++b) C_(sub[static_cast<std::size_t>(a)], sub[static_cast<std::size_t>(b)]) += Qd(a, b);
   for (std::size_t k = 0; k < r_.size(); ++k) {
-    const double phi = gps_phi_[static_cast<std::size_t>(r_[k].source)];
-    C_(nf_ + nu_ + static_cast<int>(k), nf_ + nu_ + static_cast<int>(k)) += 1.0 - phi * phi;
+    const int zk = nf_ + nu_ + static_cast<int>(k);
+    if (r_[k].channel) continue;
+    const double q = 1.0 - gps_phi_[static_cast<std::size_t>(r_[k].source)] * gps_phi_[static_cast<std::size_t>(r_[k].source)];
+    C_(zk, zk) += q;
+    // A channel e = r_hat - c x takes -c times the truth's driving noise.
+    for (std::size_t j = 0; j < r_.size(); ++j) {
+      if (!r_[j].channel || r_[j].c == 0.0 || r_[j].prn != r_[k].prn ||
+          fsrc_[static_cast<std::size_t>(r_[j].source)].table_index != static_cast<std::size_t>(r_[k].source))
+        continue;
+      const int zj = nf_ + nu_ + static_cast<int>(j);
+      C_(zj, zj) += r_[j].c * r_[j].c * q;
+      C_(zj, zk) -= r_[j].c * q;
+      C_(zk, zj) -= r_[j].c * q;
+    }
   }
 }
 
-void Pass::add_range_states(const NominalEpoch& ep) {
-  for (const NominalSatellite& s : ep.sats)
-    for (std::size_t e = 0; e < kGpsErrorSourceCount; ++e) {
-      if (!gps_on_[e]) continue;
-      bool found = false;
-      for (const RangeSlot& r : r_) found = found || (r.prn == s.obs.prn && r.source == static_cast<int>(e));
-      if (found) continue;
-      // First measurement of this satellite's process: stationary, independent of everything.
-      const int k = n();
-      C_.conservativeResize(k + 1, k + 1);
-      C_.row(k).setZero();
-      C_.col(k).setZero();
-      C_(k, k) = 1.0;
-      m_.conservativeResize(k + 1);
-      m_(k) = 0.0;
-      r_.push_back({s.obs.prn, static_cast<int>(e)});
-    }
-}
-
-void Pass::drop_range_states(std::int64_t epoch_index) {
-  std::vector<int> keep;
-  std::vector<RangeSlot> kept;
-  for (int i = 0; i < nf_ + nu_; ++i) keep.push_back(i);
-  for (std::size_t k = 0; k < r_.size(); ++k) {
-    if (nom_.last_observed[static_cast<std::size_t>(r_[k].prn)] > epoch_index) {
-      keep.push_back(nf_ + nu_ + static_cast<int>(k));
-      kept.push_back(r_[k]);
-    }
-  }
-  if (kept.size() == r_.size()) return;
-  C_ = C_(keep, keep).eval();
-  m_ = m_(keep).eval();
-  r_ = std::move(kept);
-}
 
 void Pass::scalar_update(const VectorXd& h, double R_f, double R_true) {
   // Filter: gain from its own P_f. With the filter's own gain, the Joseph form it uses equals
   // P - K (Ph)^T - (Ph) K^T + (S) K K^T = P - Ph Ph^T / S (algebraically; rank one here).
-  const VectorXd hf = h.head(nf_);
+  const int nch = static_cast<int>(ch_z_.size());
+  VectorXd hf(nf_ + nch);
+  hf.head(nf_) = h.head(nf_);
+  for (int j = 0; j < nch; ++j) hf(nf_ + j) = h(ch_z_[static_cast<std::size_t>(j)]);
   const VectorXd Ph = Pf_ * hf;
   const double S = hf.dot(Ph) + R_f;
   const VectorXd K = Ph / S;
   Pf_.noalias() -= Ph * K.transpose();
   Pf_ = 0.5 * (Pf_ + Pf_.transpose()).eval();
+  if (nch > 0) {
+    // The filter's gain also reaches its channels: the same rank-one form with K scattered to z.
+    VectorXd Kz = VectorXd::Zero(n());
+    Kz.head(nf_) = K.head(nf_);
+    for (int j = 0; j < nch; ++j) Kz(ch_z_[static_cast<std::size_t>(j)]) = K(nf_ + j);
+    const VectorXd g = C_ * h;
+    const double s = h.dot(g);
+    C_.noalias() -= Kz * g.transpose();
+    C_.noalias() -= g * Kz.transpose();
+    C_.noalias() += (s + R_true) * Kz * Kz.transpose();
+    m_ -= Kz * h.dot(m_);
+    return;
+  }
   // Truth: C+ = A C A^T + K R_true K^T with A = I - [K; 0] h (rank one, eps rows/columns only).
   const VectorXd g = C_ * h;
   const double s = h.dot(g);
@@ -495,10 +444,23 @@ void Pass::tight_update(const NominalEpoch& ep) {
     const filter::SatellitePrediction p = filter::predict_satellite(sat.obs, ep.truth, no_clock);
     h.setZero();
     h.head(state::kNx) = p.H_pseudorange.transpose();  // optional blocks: H columns 0
-    // z = h(x_hat) - rho contains -(sign F sigma x) of every correlated source.
-    for (std::size_t k = 0; k < r_.size(); ++k)
-      if (r_[k].prn == sat.obs.prn)
-        h(nf_ + nu_ + static_cast<int>(k)) = -sat.slant[static_cast<std::size_t>(r_[k].source)];
+    // z = h(x_hat) + sum h_r r_hat - rho contains -(sign F sigma x) of every correlated source,
+    // and h_r (e + c x) of each of the filter's channels of the satellite.
+    const double sin_el = std::sin(sat.obs.elevation), cos2_el = 1.0 - sin_el * sin_el;
+    for (std::size_t k = 0; k < r_.size(); ++k) {
+      const RangeSlot& r = r_[k];
+      if (r.prn != sat.obs.prn) continue;
+      const int zk = nf_ + nu_ + static_cast<int>(k);
+      if (!r.channel) {
+        h(zk) -= sat.slant[static_cast<std::size_t>(r.source)];
+        continue;
+      }
+      const filter::RangeErrorSourceModel& fs = fsrc_[static_cast<std::size_t>(r.source)];
+      const double hr = fs.h(sin_el, cos2_el);
+      h(zk) += hr;
+      const int x = truth_slot(r.prn, fs.table_index);
+      if (x >= 0) h(nf_ + nu_ + x) += hr * r.c;
+    }
     const filter::MeasurementSigmas sf = filter::measurement_sigmas(s_.filter, sat.obs);
     const double Rf = sf.pseudorange * sf.pseudorange * s_.filter.pseudorange_variance_scale;
     if (noise >= 0) h(nj) = -1.0;
@@ -540,13 +502,13 @@ LinCovResult Pass::run() {
   return res;
 }
 
-}  // namespace
+}  // namespace detail
 
 LinCovResult run_lincov(const Scenario& s, const NominalPass& nominal, const SourceMask& sources,
                         const EarthModel& earth, int imu_axis) {
   if (auto m = lincov_unsupported(s)) throw std::invalid_argument("lincov: " + *m);
   if (imu_axis < -1 || imu_axis > 2) throw std::invalid_argument("lincov: imu_axis must be -1, 0, 1 or 2");
-  return Pass(s, nominal, sources, earth, imu_axis).run();
+  return detail::Pass(s, nominal, sources, earth, imu_axis).run();
 }
 
 }  // namespace navmc::lincov

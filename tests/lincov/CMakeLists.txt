@@ -33,12 +33,13 @@ add_test(NAME lincov_cli_lsq_no_fix COMMAND $<TARGET_FILE:navmc> lincov
          "${PROJECT_SOURCE_DIR}/tests/data/lincov-lsq-no-fix.toml" -o "${CMAKE_CURRENT_BINARY_DIR}/no-fix.h5" --force)
 set_tests_properties(lincov_cli_lsq_no_fix PROPERTIES LABELS cli TIMEOUT 60
                      PASS_REGULAR_EXPRESSION "configuration error: scenario 'lincov-lsq-no-fix': filter.init = .lsq.: no least-squares fix at t = 0")
-# A filter with optional state blocks is not modelled: exit 2 and the key named.
-add_test(NAME lincov_cli_augmented_states
-         COMMAND sh -c "\"$0\" lincov \"$1\" -o \"$2\" --force; echo \"exit code $?\""
-                 $<TARGET_FILE:navmc> "${PROJECT_SOURCE_DIR}/tests/data/lincov-augmented-states.toml"
-                 "${CMAKE_CURRENT_BINARY_DIR}/augmented-states.h5")
+# A filter with both optional state blocks (scale factors, range errors) is modelled (the matched
+# equality is checked in range_error_test.cpp).
+add_test(NAME lincov_cli_augmented_states COMMAND $<TARGET_FILE:navmc> lincov
+         "${PROJECT_SOURCE_DIR}/tests/data/lincov-augmented-states.toml" -o "${CMAKE_CURRENT_BINARY_DIR}/augmented-states.h5" --force)
 set_tests_properties(lincov_cli_augmented_states PROPERTIES LABELS cli TIMEOUT 60
-                     PASS_REGULAR_EXPRESSION "filter.states: \"range_errors\": LinCov does not model.*exit code 2")
+                     PASS_REGULAR_EXPRESSION "scenario 'lincov-augmented-states', 17 filter states.*written")
 add_navmc_test(NAME lincov_scale_factor_test SOURCES scale_factor_test.cpp LABELS consistency
+               LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
+add_navmc_test(NAME lincov_range_error_test SOURCES range_error_test.cpp LABELS consistency
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)

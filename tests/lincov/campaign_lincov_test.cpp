@@ -78,33 +78,43 @@ TEST(CampaignLinCov, CellsCarryLinCovAndTheAnalysisComparesWithIt) {
   fs::remove_all(dir);
 }
 
-// A cell whose filter has range-error states (not modelled by LinCov) gets the refusal naming
-// filter.states as its LinCov group's `unsupported` reason (no verdict), and its runs still run.
-TEST(CampaignLinCov, AugmentedStatesCellIsUnsupportedAndTheCampaignGoesOn) {
-  const std::string text =
-      "name = \"lincov-aug\"\nseed = 3\nruns = 2\n[scenario]\nname = \"aug\"\n"
-      "[scenario.imu]\ngrade_file = \"../grades/matched-mems-scale-factor.toml\"\n"
-      "[scenario.trajectory]\nsource = \"segments\"\nstart_lat_deg = 52.0\nstart_lon_deg = -1.0\n"
-      "start_height_m = 1000.0\nspeed_mps = 80.0\nheading_deg = 30.0\n"
-      "[[scenario.trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 3.0\nduration_s = 10.0\n"
-      "[scenario.filter]\ncoupling = \"tight\"\nstates = [\"range_errors\"]\n"
-      "[output]\nrecord_interval_s = 1.0\nlincov = true\ninnovations = false\n";
-  const mc::Campaign c = mc::parse_campaign_string(text, "lincov-aug.toml",
-                                                   std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
+// A cell LinCov cannot analyse (records at IMU steps) gets the refusal naming the key as its
+// LinCov group's `unsupported` reason (no verdict), and its runs still run; a cell whose filter
+// has range-error states (modelled since issue 17) gets its prediction and a verdict.
+TEST(CampaignLinCov, UnsupportedCellIsNoVerdictAndTheCampaignGoesOn) {
+  const auto text = [](const std::string& extra, const std::string& output) {
+    return "name = \"lincov-aug\"\nseed = 3\nruns = 2\n[scenario]\nname = \"aug\"\n"
+           "[scenario.imu]\ngrade_file = \"../grades/matched-mems-scale-factor.toml\"\n"
+           "[scenario.trajectory]\nsource = \"segments\"\nstart_lat_deg = 52.0\nstart_lon_deg = -1.0\n"
+           "start_height_m = 1000.0\nspeed_mps = 80.0\nheading_deg = 30.0\n"
+           "[[scenario.trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 3.0\nduration_s = 10.0\n"
+           "[scenario.filter]\ncoupling = \"tight\"\nstates = [\"range_errors\"]\n" +
+           extra + "[output]\n" + output + "lincov = true\ninnovations = false\n";
+  };
   const fs::path dir = fs::temp_directory_path() / ("navmc_lincov_aug_campaign_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  mc::RunOptions o;
-  o.output_path = (dir / "c.h5").string();
-  o.force = true;
-  o.threads = 2;
-  ASSERT_TRUE(mc::run_campaign(c, o).complete);
-  const analysis::CampaignFile file(o.output_path);
-  ASSERT_EQ(file.cells().size(), 1u);
-  const analysis::LinCovComparison a = analysis::compare_with_lincov(file, file.cells().front(), 0.01);
+  const auto run = [&](const std::string& campaign_text) {
+    const mc::Campaign c = mc::parse_campaign_string(campaign_text, "lincov-aug.toml",
+                                                     std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns");
+    mc::RunOptions o;
+    o.output_path = (dir / "c.h5").string();
+    o.force = true;
+    o.threads = 2;
+    EXPECT_TRUE(mc::run_campaign(c, o).complete);
+    const analysis::CampaignFile file(o.output_path);
+    EXPECT_EQ(file.cells().size(), 1u);
+    return analysis::compare_with_lincov(file, file.cells().front(), 0.01);
+  };
+  const analysis::LinCovComparison u = run(text("[scenario.record]\nevery_n_imu_steps = 50\n", ""));
+  EXPECT_TRUE(u.group);
+  EXPECT_FALSE(u.present);
+  EXPECT_NE(u.unsupported.find("record.every_n_imu_steps"), std::string::npos) << u.unsupported;
+  EXPECT_STREQ(analysis::lincov_outcome(u), "no verdict");
+  const analysis::LinCovComparison a = run(text("", "record_interval_s = 1.0\n"));
   EXPECT_TRUE(a.group);
-  EXPECT_FALSE(a.present);
-  EXPECT_NE(a.unsupported.find("filter.states: \"range_errors\""), std::string::npos) << a.unsupported;
-  EXPECT_STREQ(analysis::lincov_outcome(a), "no verdict");
+  EXPECT_TRUE(a.present) << a.unsupported;
+  EXPECT_TRUE(a.unsupported.empty());
+  EXPECT_EQ(a.runs, 2);
   fs::remove_all(dir);
 }
 

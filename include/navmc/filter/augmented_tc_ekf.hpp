@@ -38,6 +38,7 @@
 #include "navmc/filter/filter_types.hpp"
 #include "navmc/filter/layout.hpp"
 #include "navmc/filter/process_model.hpp"
+#include "navmc/filter/range_error_model.hpp"
 #include "navmc/gnss/observation.hpp"
 #include "navmc/ins/nav_state.hpp"
 
@@ -141,11 +142,7 @@ class AugmentedTcEkf {
   // Range-error block: modelled sources (table index, sign, map, sigma, tau), slots (one per
   // satellite, lowest free first; n_slots_ = highest occupied + 1), estimates, P_cr and P_rr at
   // their full size, allocated once.
-  struct RangeSource {
-    std::size_t table_index = 0;
-    double sign = 1.0, sigma = 0.0, tau = 1.0;
-    SlantMap map{kGpsErrorSources[0]};
-  };
+  using RangeSource = RangeErrorSourceModel;
   struct Slot {
     int prn = 0;  // 0 = free
     double last_tracked = 0.0;

@@ -8,9 +8,16 @@
 ///   u   : the truth IMU error components the filter does not represent exactly (constant or
 ///         Gauss-Markov bias components whose dynamics differ from the filter's bias model,
 ///         scale factors, cross-coupling, g-sensitivity), each a scalar with diagonal dynamics,
-///   r   : per satellite and correlated GPS source a unit-variance Gauss-Markov state (the
+///   r   : per satellite and correlated GPS source a unit-variance Gauss-Markov state x (the
 ///         simulator's own process, gps_error_sources.hpp), present from its first measurement
-///         to its last (LinCov knows the schedule, so dropping it afterwards is exact),
+///         to its last (LinCov knows the schedule, so dropping it afterwards is exact); with the
+///         augmented filter's range-error states also, per satellite and modelled source, the
+///         error e = r_hat - c x of the filter's state (c the truth sigma, 0 if the truth has no
+///         such state; filter/range_error_model.hpp), added when the filter admits the satellite
+///         (e = -c x then, P_f row sigma_f^2 and uncorrelated), retired after range_error_hold_s
+///         untracked as the filter does, dropped with x after the last measurement (after it,
+///         neither reaches the recorded states). e' = phi_f e + (phi_f - phi_t) c x - c w, and the
+///         pseudorange row gets h_r on e and h_r c - slant on x (0 when the models match),
 /// beside the filter's own covariance P_f (Maybeck vol. 1 ch. 6, Gelb ch. 7: covariance
 /// analysis of a suboptimal filter; second moments rather than covariances, so deterministic
 /// terms enter as m m^T and the result is what an ensemble RMS shows).
@@ -46,11 +53,12 @@
 /// (replacing the P0 draw; a fixed bias error is b_hat - b_true, independent of the truth bias),
 /// propagated as m' = Phi m, m+ = A m; LinCovRecord keeps the mean beside the second moment.
 /// The fix and the NED attitude view are linearised at the truth (second-order differences).
-/// Plugging in other filter layouts (augmented scale-factor or range-error states): the eps part
-/// is addressed only through state::kStateBlocks offsets, F_f/H/P_f come from the filter's
-/// builders; an augmented layout needs (1) its F_f and its propagate/update of P_f, (2) the
-/// truth counterpart of each new state (the u or r state it estimates, so that eps = x_hat - x
-/// and F_fu gets the filter-model difference), (3) its H columns.
+/// Plugging in other filter layouts: the eps part is addressed only through state::kStateBlocks
+/// offsets, F_f/H/P_f come from the filter's builders; an augmented layout needs (1) its F_f and
+/// its propagate/update of P_f, (2) the truth counterpart of each new state (the u or r state it
+/// estimates, so that eps = x_hat - x and F_fu gets the filter-model difference), (3) its H
+/// columns. The scale-factor blocks are part of eps; the range-error channels live in r (their
+/// number changes with the satellites) and P_f holds them after the n_f core states.
 
 #include "navmc/lincov/nominal.hpp"
 #include "navmc/lincov/source_groups.hpp"
