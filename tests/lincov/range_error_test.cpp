@@ -11,7 +11,8 @@
 // the satellite's truth state is correlated with the base states' errors, so the filter is no
 // longer matched after t = 35 s; a seeded ensemble of N = 100 runs of the augmented filter has
 // every NED RMS within its chi-square band around LinCov and rejects the filter's own sigma
-// (family-wise alpha 1 %, Bonferroni over epochs x 9 components).
+// (family-wise alpha 1 %, Bonferroni over epochs x 9 components). The same with filter.init =
+// "lsq" (t = 0 fix with the range errors in it).
 #include <gtest/gtest.h>
 
 #include "lincov_test_util.hpp"
@@ -99,6 +100,25 @@ TEST(LinCovRangeErrors, EnsembleRmsWithinItsBandAroundLinCov) {
   const testing::BandCheck f = testing::band_check(mc, testing::predicted_rms(lc, nom, true), kAlpha);
   testing::print("range errors, ensemble vs LinCov", b);
   testing::print("range errors, ensemble vs filter sigma", f);
+  EXPECT_GT(b.tests, 0);
+  EXPECT_EQ(b.outside, 0);
+  EXPECT_GT(f.outside, 0);
+}
+
+// filter.init = "lsq": the t = 0 fix carries the satellites' range errors into the initial
+// position and clock errors, so the channels admitted at t = 0 start correlated with them through
+// the truth states (the filter's P0 knows nothing of it: its sigma is rejected).
+TEST(LinCovRangeErrors, LsqInitEnsembleWithinItsBandAroundLinCov) {
+  const PreparedScenario prep = prepare_scenario(scenario("init = \"lsq\"\n"));
+  ASSERT_EQ(prep.scenario.init, InitMode::kLeastSquares);
+  const NominalPass nom = build_nominal(prep);
+  const LinCovResult lc = run_lincov(prep.scenario, nom);
+  const testing::EnsembleRms mc = testing::ensemble_rms(prep, kRuns);
+  ASSERT_EQ(mc.t.size(), lc.records.size()) << "no verdict: a run failed or records differ";
+  const testing::BandCheck b = testing::band_check(mc, testing::predicted_rms(lc, nom, false), kAlpha);
+  const testing::BandCheck f = testing::band_check(mc, testing::predicted_rms(lc, nom, true), kAlpha);
+  testing::print("range errors, init lsq, ensemble vs LinCov", b);
+  testing::print("range errors, init lsq, ensemble vs filter sigma", f);
   EXPECT_GT(b.tests, 0);
   EXPECT_EQ(b.outside, 0);
   EXPECT_GT(f.outside, 0);
