@@ -343,7 +343,7 @@ class RunSink {
 };
 
 // Stage 2 elsewhere (a RunDistributor): tickets out of stage 1, results into stage 3.
-bool distribute(RunDistributor& d, int threads, RunSource& source, RunSink& sink) {
+bool distribute(RunDistributor& d, int threads, RunSource& source, RunSink& sink, const ResultsWriter& writer) {
   return d.distribute(
       threads,
       [&]() -> std::optional<RunTicket> {
@@ -351,11 +351,13 @@ bool distribute(RunDistributor& d, int threads, RunSource& source, RunSink& sink
         if (!w) return std::nullopt;
         return RunTicket{w->cell, w->run, std::move(w->prepared), std::move(w->prepare_error)};
       },
-      [&](RunTicket& t, RunResult&& r) {
+      [&writer](int cell, const RunResult& r) { return writer.encode_run(cell, r); },
+      [&](RunTicket& t, FinishedRun&& f) {
         Work w;
         w.cell = t.cell;
         w.run = t.run;
-        w.result = std::move(r);
+        w.result = std::move(f.result);
+        w.encoded = std::move(f.encoded);
         sink.commit(w);
       });
 }
@@ -419,7 +421,7 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   const double cpu0 = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
   bool distributor_stopped = false;
   try {
-    if (opt.distributor) distributor_stopped = distribute(*opt.distributor, threads, source, sink);
+    if (opt.distributor) distributor_stopped = distribute(*opt.distributor, threads, source, sink, *writer);
     else arena.execute([&] {
       tbb::parallel_pipeline(
           static_cast<std::size_t>(2 * threads),

@@ -75,7 +75,7 @@ void Coordinator::serve_pending() {
   }
 }
 
-void Coordinator::handle(const Message& m) {
+void Coordinator::handle(Message& m) {
   if (m.source <= 0 || static_cast<std::size_t>(m.source) >= workers_.size())
     throw std::runtime_error(fmt::format("MPI campaign: a message from unknown rank {}", m.source));
   Worker& w = workers_[static_cast<std::size_t>(m.source)];
@@ -84,13 +84,7 @@ void Coordinator::handle(const Message& m) {
       ++w.pending_requests;
       serve_pending();
       break;
-    case kResult: {
-      Fields f(m.bytes);
-      const auto block = f.get<std::uint64_t>();
-      const auto index = f.get<std::uint32_t>();
-      store(block, index, decode_run_result(f.rest()));
-      break;
-    }
+    case kResult: receive_result(m); break;
     case kDone:
       w.done = true;
       if (Fields(m.bytes).get<std::uint8_t>() != 0 && !stopping_) {
@@ -103,19 +97,46 @@ void Coordinator::handle(const Message& m) {
   }
 }
 
-void Coordinator::store(std::uint64_t block, std::uint32_t index, RunResult&& r) {
+void Coordinator::receive_result(Message& m) {
+  Fields f(m.bytes);
+  const auto block = f.get<std::uint64_t>();
+  const auto index = f.get<std::uint32_t>();
+  check_awaited(block, index);
+  const int cell = blocks_.at(block).tickets[index].cell;
+  if (pool_ && pool_->open()) {
+    PoolItem item;
+    item.block = block;
+    item.index = index;
+    item.ticket.cell = cell;
+    item.offset = m.bytes.size() - f.rest().size();
+    item.computed = std::move(m.bytes);
+    std::vector<PoolItem> items;
+    items.push_back(std::move(item));
+    pool_->push(std::move(items));
+    return;
+  }
+  FinishedRun r{decode_run_result(f.rest()), nullptr};
+  if (encode_ && *encode_) r.encoded = (*encode_)(cell, r.result);
+  store(block, index, std::move(r));
+}
+
+void Coordinator::check_awaited(std::uint64_t block, std::uint32_t index) const {
   const auto it = blocks_.find(block);
   if (it == blocks_.end() || index >= it->second.results.size() || it->second.results[index])
     throw std::runtime_error(fmt::format("MPI campaign: a result for run {} of block {} that is not awaited", index,
                                          block));
-  it->second.results[index] = std::move(r);
+}
+
+void Coordinator::store(std::uint64_t block, std::uint32_t index, FinishedRun&& r) {
+  check_awaited(block, index);
+  blocks_.at(block).results[index] = std::move(r);
 }
 
 void Coordinator::commit_ready() {
   while (!blocks_.empty()) {
     Block& b = blocks_.begin()->second;
     if (!b.results[commit_index_]) return;
-    RunResult r = std::move(*b.results[commit_index_]);
+    FinishedRun r = std::move(*b.results[commit_index_]);
     b.results[commit_index_].reset();
     (*commit_)(b.tickets[commit_index_], std::move(r));
     if (++commit_index_ == b.tickets.size()) {
@@ -140,12 +161,18 @@ bool Coordinator::workers_done() const {
 }
 
 bool Coordinator::distribute(int threads, const std::function<std::optional<RunTicket>()>& next,
-                             const std::function<void(RunTicket&, RunResult&&)>& commit) {
+                             const Encoder& encode, const std::function<void(RunTicket&, FinishedRun&&)>& commit) {
   next_ = &next;
+  encode_ = &encode;
   commit_ = &commit;
   window_ = blocks_for(threads, mpi_.block_runs);
   for (std::size_t r = 1; r < workers_.size(); ++r) window_ += blocks_for(workers_[r].threads, mpi_.block_runs);
-  TicketPool local(campaign_, threads);
+  TicketPool local(campaign_, threads, encode);
+  pool_ = &local;
+  struct Unset {
+    TicketPool*& p;
+    ~Unset() { p = nullptr; }
+  } unset{pool_};
   bool local_closed = false;
   try {
     for (;;) {
@@ -157,7 +184,7 @@ bool Coordinator::distribute(int threads, const std::function<std::optional<RunT
         busy = true;
       }
       for (PoolResult& r : local.take_results()) {
-        store(r.block, r.index, std::move(r.result));
+        store(r.block, r.index, std::move(r.run));
         busy = true;
       }
       commit_ready();
@@ -167,15 +194,18 @@ bool Coordinator::distribute(int threads, const std::function<std::optional<RunT
         if (!id) break;
         std::vector<PoolItem> items;
         Block& b = blocks_.at(*id);
-        for (std::uint32_t i = 0; i < b.tickets.size(); ++i) items.push_back({*id, i, b.tickets[i]});
+        for (std::uint32_t i = 0; i < b.tickets.size(); ++i) items.push_back({*id, i, b.tickets[i], {}, 0});
         local.push(std::move(items));
         busy = true;
       }
+      // Open until the other ranks are done too: it decodes their runs (kDone follows a rank's
+      // last result).
+      const bool all_received = exhausted_ && workers_done();
       if (stopping_) local.stop();
-      else if (exhausted_ && !local_closed) local.close();
-      local_closed = local_closed || exhausted_ || stopping_;
+      else if (all_received && !local_closed) local.close();
+      local_closed = local_closed || all_received || stopping_;
       if (workers_done() && local.finished()) {
-        for (PoolResult& r : local.take_results()) store(r.block, r.index, std::move(r.result));
+        for (PoolResult& r : local.take_results()) store(r.block, r.index, std::move(r.run));
         commit_ready();
         break;
       }

@@ -18,8 +18,10 @@ class Coordinator final : public RunDistributor {
   /// `worker_threads[r]`: the compute threads of rank r (index 0: rank 0's, unused).
   Coordinator(const Campaign& campaign, const RunOptions& options, const MpiCampaignOptions& mpi,
               std::vector<int> worker_threads);
-  bool distribute(int threads, const std::function<std::optional<RunTicket>()>& next,
-                  const std::function<void(RunTicket&, RunResult&&)>& commit) override;
+  /// Rank 0's own pool computes its runs and decodes and encodes those of the other ranks, so
+  /// that the commit (this thread) only stores finished chunks.
+  bool distribute(int threads, const std::function<std::optional<RunTicket>()>& next, const Encoder& encode,
+                  const std::function<void(RunTicket&, FinishedRun&&)>& commit) override;
   /// Stop every worker still working and wait for its kDone, then send kBye (idempotent; for the
   /// end of distribute and for a run_campaign that threw before or during it).
   void release_workers();
@@ -28,7 +30,7 @@ class Coordinator final : public RunDistributor {
   struct Block {
     int owner = 0;
     std::vector<RunTicket> tickets;
-    std::vector<std::optional<RunResult>> results;
+    std::vector<std::optional<FinishedRun>> results;
   };
   struct Worker {
     int threads = 1;
@@ -40,8 +42,12 @@ class Coordinator final : public RunDistributor {
   std::optional<std::uint64_t> issue(int owner);
   void send_block(int worker, std::optional<std::uint64_t> id);
   void serve_pending();
-  void handle(const Message& m);
-  void store(std::uint64_t block, std::uint32_t index, RunResult&& r);
+  void handle(Message& m);
+  /// A run another rank computed: to the pool to decode, or decoded here once the pool is closed.
+  void receive_result(Message& m);
+  /// Throws unless run `index` of `block` is awaited.
+  void check_awaited(std::uint64_t block, std::uint32_t index) const;
+  void store(std::uint64_t block, std::uint32_t index, FinishedRun&& r);
   void commit_ready();
   void begin_stop();
   bool workers_done() const;
@@ -52,7 +58,9 @@ class Coordinator final : public RunDistributor {
   std::vector<Worker> workers_;  // index = rank; [0] unused
   std::size_t window_ = 1;
   const std::function<std::optional<RunTicket>()>* next_ = nullptr;
-  const std::function<void(RunTicket&, RunResult&&)>* commit_ = nullptr;
+  const Encoder* encode_ = nullptr;
+  const std::function<void(RunTicket&, FinishedRun&&)>* commit_ = nullptr;
+  TicketPool* pool_ = nullptr;  // rank 0's, during distribute
   std::map<std::uint64_t, Block> blocks_;  // in flight, not yet committed
   std::uint64_t next_block_ = 0;
   std::uint32_t commit_index_ = 0;  // next run to commit in blocks_.begin()

@@ -1,13 +1,16 @@
 #include "mpi_ticket_pool.hpp"
 
+#include "navmc/montecarlo/run_result_codec.hpp"
+
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/parallel_pipeline.h>
 #include <oneapi/tbb/task_arena.h>
 
 namespace navmc::mc::mpi_detail {
 
-TicketPool::TicketPool(const Campaign& campaign, int threads)
-    : campaign_(campaign), threads_(threads < 1 ? 1 : threads), thread_([this] { compute(); }) {}
+TicketPool::TicketPool(const Campaign& campaign, int threads, RunDistributor::Encoder encode)
+    : campaign_(campaign), threads_(threads < 1 ? 1 : threads), encode_(std::move(encode)),
+      thread_([this] { compute(); }) {}
 
 TicketPool::~TicketPool() {
   stop();
@@ -17,7 +20,15 @@ TicketPool::~TicketPool() {
 void TicketPool::push(std::vector<PoolItem> items) {
   {
     const std::lock_guard lock(mutex_);
-    for (PoolItem& i : items) queue_.push_back(std::move(i));
+    for (PoolItem& i : items) {
+      // Computed runs first: decoding one takes far less than a run, and the commit waits for it.
+      if (!i.computed.empty()) {
+        queue_.push_front(std::move(i));
+      } else {
+        queue_.push_back(std::move(i));
+        ++tickets_queued_;
+      }
+    }
   }
   cv_.notify_all();
 }
@@ -34,14 +45,21 @@ void TicketPool::stop() {
   {
     const std::lock_guard lock(mutex_);
     stopped_ = true;
-    queue_.clear();
+    // Runs computed elsewhere are kept (they are at the front): they are finished runs to commit.
+    while (!queue_.empty() && queue_.back().computed.empty()) queue_.pop_back();
+    tickets_queued_ = 0;
   }
   cv_.notify_all();
 }
 
 std::size_t TicketPool::queued() const {
   const std::lock_guard lock(mutex_);
-  return queue_.size();
+  return tickets_queued_;
+}
+
+bool TicketPool::open() const {
+  const std::lock_guard lock(mutex_);
+  return !stopped_ && !closed_;
 }
 
 std::vector<PoolResult> TicketPool::take_results() {
@@ -63,9 +81,11 @@ bool TicketPool::next(PoolItem& item) {
   {
     std::unique_lock lock(mutex_);
     cv_.wait(lock, [&] { return stopped_ || closed_ || !queue_.empty(); });
-    if (stopped_ || queue_.empty()) return false;
+    if (queue_.empty() || (stopped_ && queue_.front().computed.empty())) return false;
     item = std::move(queue_.front());
     queue_.pop_front();
+    if (!item.computed.empty()) return true;
+    --tickets_queued_;
   }
   if (!item.ticket.prepared && item.ticket.prepare_error.empty()) {
     if (prepared_cell_ != item.ticket.cell) prepare(item.ticket.cell);
@@ -109,8 +129,15 @@ void TicketPool::compute() {
                                             }) &
               tbb::make_filter<PoolItem*, void>(tbb::filter_mode::parallel, [&](PoolItem* raw) {
                 const std::unique_ptr<PoolItem> item(raw);
-                PoolResult r{item->block, item->index, compute_run(campaign_, item->ticket)};
+                PoolResult r{item->block, item->index, {}};
+                if (item->computed.empty()) {
+                  r.run.result = compute_run(campaign_, item->ticket);
+                } else {
+                  r.run.result = decode_run_result(std::string_view(item->computed).substr(item->offset));
+                  item->computed.clear();
+                }
                 item->ticket.prepared.reset();
+                if (encode_) r.run.encoded = encode_(item->ticket.cell, r.run.result);
                 const std::lock_guard lock(mutex_);
                 results_.push_back(std::move(r));
               }));

@@ -71,7 +71,7 @@ void run_worker(const Campaign& campaign, const RunOptions& options, const MpiCa
       std::string msg;
       append(msg, r.block);
       append(msg, r.index);
-      encode_run_result(r.result, msg);
+      encode_run_result(r.run.result, msg);
       results.post(0, kResult, std::move(msg));
       busy = true;
       if (mpi.die_after_results >= 0 && ++sent >= mpi.die_after_results) {

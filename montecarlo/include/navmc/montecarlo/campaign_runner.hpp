@@ -43,18 +43,29 @@ struct RunTicket {
 /// Compute one run here (thread-safe): run_single, or a failed result naming the prepare error.
 RunResult compute_run(const Campaign& campaign, const RunTicket& ticket);
 
+/// A computed run on its way to the commit stage, with its histories encoded as the file
+/// stores them (null: the commit stage encodes them, at the serial stage's expense).
+struct FinishedRun {
+  RunResult result;
+  std::shared_ptr<const EncodedRun> encoded;
+};
+
 /// Who computes the runs of run_campaign when it is not this process's TBB pipeline.
 class RunDistributor {
  public:
+  /// ResultsWriter::encode_run of the campaign's file: thread-safe, no HDF5 call.
+  using Encoder = std::function<std::shared_ptr<const EncodedRun>(int cell, const RunResult& run)>;
   virtual ~RunDistributor() = default;
   /// Compute every ticket `next` issues and pass each result to `commit`, in the order `next`
   /// issued them; `commit` writes the file, so a ticket handed out but never committed is simply
   /// not in it (a later --resume computes it). Call both from one thread. `next` returns nullopt
   /// once every run is issued or a stop was requested; `commit` may throw (NoSpaceError): stop
-  /// and rethrow. `threads`: this process's compute threads.
+  /// and rethrow. `encode` may be called from any thread: call it off the commit thread (beside
+  /// the run) so that the serial stage only stores finished chunks. `threads`: this process's
+  /// compute threads.
   /// @return true when it stopped before `next` ran dry (a stop request seen by another process)
-  virtual bool distribute(int threads, const std::function<std::optional<RunTicket>()>& next,
-                          const std::function<void(RunTicket&, RunResult&&)>& commit) = 0;
+  virtual bool distribute(int threads, const std::function<std::optional<RunTicket>()>& next, const Encoder& encode,
+                          const std::function<void(RunTicket&, FinishedRun&&)>& commit) = 0;
 };
 
 struct RunOptions {
