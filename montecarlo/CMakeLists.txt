@@ -25,6 +25,7 @@ add_library(navmc_montecarlo STATIC
   src/results_run_reader.cpp
   src/results_merge.cpp
   src/results_space.cpp
+  src/results_innovations.cpp
   src/session_lock.cpp
   src/size_estimate.cpp
   src/campaign_runner.cpp

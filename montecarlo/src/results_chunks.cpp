@@ -189,6 +189,36 @@ std::vector<unsigned char> history_rows(const char* name, const RunResult& run, 
   throw std::logic_error(std::string("results writer: no history rows for dataset ") + name);
 }
 
+std::optional<ChunkPlan> innovation_chunk_plan(const h5::ChunkLayout& l) {
+  if constexpr (std::endian::native != std::endian::little) return std::nullopt;
+  if (!l.little_endian || l.other_filters || l.chunk.size() != 1 || l.dims.size() != 1 ||
+      l.element_size != sizeof(schema::InnovationRecord))
+    return std::nullopt;
+  ChunkPlan p;
+  p.name = ds::kInnovations;
+  p.element = Element::kInnovation;
+  p.rank = 1;
+  p.epochs_per_chunk = l.chunk[0];  // rows per chunk
+  p.row_elements = 1;
+  p.element_size = l.element_size;
+  p.fill = l.fill;
+  p.shuffle = l.shuffle;
+  p.deflate = l.deflate;
+  return p;
+}
+
+std::vector<schema::InnovationRecord> innovation_rows(const RunResult& run) {
+  std::size_t m = 0;
+  for (const EpochRecord& e : run.records) m += e.innovations.size();
+  std::vector<schema::InnovationRecord> rows;
+  rows.reserve(m);
+  for (const EpochRecord& e : run.records)
+    for (const SatelliteInnovation& s : e.innovations)
+      rows.push_back({static_cast<std::int16_t>(s.prn), static_cast<std::uint8_t>(s.kind),
+                      static_cast<std::uint8_t>(s.accepted ? 1 : 0), s.normalized});
+  return rows;
+}
+
 EncodedRun encode_run_histories(const CellChunkPlans& plans, const RunResult& run, bool showcase) {
   EncodedRun out;
   if (run.records.empty()) return out;

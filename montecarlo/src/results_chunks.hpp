@@ -8,6 +8,7 @@
 #include "navmc/run/run_record.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct ChunkPlan {
 struct CellChunkPlans {
   std::vector<ChunkPlan> plans;
   const ChunkPlan* find(const char* name) const;
+  bool innovation_table = false;  ///< the cell stores the innovations table
+  /// How its chunks are stored when the encoder can build them (rank 1, 1 x InnovationRecord
+  /// per element, shuffle + deflate only); else absent and the table goes through H5Dwrite.
+  std::optional<ChunkPlan> innovations;
 };
 
 /// One stored chunk of a run: its first epoch, the filter mask and the filtered bytes.
@@ -55,7 +60,18 @@ struct EncodedDataset {
 struct EncodedRun {
   int cell = -1;
   std::vector<EncodedDataset> datasets;
+  /// The run's rows of the innovations table in the stored form (when the cell has the table):
+  /// where they go depends on the runs before it, so the serial stage places (and chunks) them.
+  bool has_innovations = false;
+  std::vector<schema::InnovationRecord> innovations;
 };
+
+/// A chunk plan for the innovations table ([N] of InnovationRecord, chunked along N) if the
+/// encoder reproduces its layout `l`.
+std::optional<ChunkPlan> innovation_chunk_plan(const h5::ChunkLayout& l);
+
+/// The run's rows of the innovations table, epoch by epoch, in the stored form.
+std::vector<schema::InnovationRecord> innovation_rows(const RunResult& run);
 
 /// Chunks of `n_rows` epochs of `rows` (row-major, in the plan's element type and size): each
 /// chunk full-size, the part past the last row at the fill value, then shuffled and deflated as

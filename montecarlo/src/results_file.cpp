@@ -94,6 +94,15 @@ void ResultsWriter::Impl::open_cell(int index) {
 }
 
 void ResultsWriter::Impl::close_cell() {
+  // Chunks left unstored belong to runs never committed (open_cell refuses to leave pending runs).
+  {
+    const std::lock_guard lock(jobs_mutex);
+    jobs_queued.clear();
+  }
+  jobs.clear();
+  innovation_tail.clear();
+  innovation_tail_loaded = false;
+  innovation_tail_stored = true;
   ds.clear();
   group.reset();
   cell = -1;
@@ -156,7 +165,9 @@ std::unique_ptr<ResultsWriter> ResultsWriter::create(const std::string& path, co
 }
 
 std::shared_ptr<const EncodedRun> ResultsWriter::encode_run(int cell, const RunResult& run) const {
-  return std::make_shared<const EncodedRun>(impl_->encode_run(cell, run));
+  auto e = std::make_shared<const EncodedRun>(impl_->encode_run(cell, run));
+  impl_->deflate_queued_chunks();  // the innovation chunks the serial stage filled meanwhile
+  return e;
 }
 
 std::shared_ptr<const EncodedRun> ResultsWriter::copy_stored_chunks(int cell, const RunResult& run,

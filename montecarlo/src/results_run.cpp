@@ -53,6 +53,8 @@ void ResultsWriter::Impl::build_chunk_plans() {
       const h5::ChunkLayout l = h5::chunk_layout(d(def.name));
       if (ChunkPlan::supported(l)) cp.plans.push_back(ChunkPlan::from(def.name, def.element, l));
     }
+    cp.innovation_table = has(ds::kInnovations);
+    if (cp.innovation_table) cp.innovations = innovation_chunk_plan(h5::chunk_layout(d(ds::kInnovations)));
   }
   close_cell();
 }
@@ -71,16 +73,20 @@ void ResultsWriter::Impl::write_run(int cell_index, const RunResult& run, const 
       encoded = &here;
     }
     write_histories(r, run, *encoded);
-    if (has(ds::kInnovations)) write_innovations(r, run);
+    if (has(ds::kInnovations)) write_innovations(r, run, *encoded);
   }
   write_whiteness(r, run);
   commit(r, run, acc);
 }
 
 EncodedRun ResultsWriter::Impl::encode_run(int cell_index, const RunResult& run) const {
-  EncodedRun e = encode_run_histories(plans.at(static_cast<std::size_t>(cell_index)), run,
-                                      run.run_index < showcase_runs());
+  const CellChunkPlans& cp = plans.at(static_cast<std::size_t>(cell_index));
+  EncodedRun e = encode_run_histories(cp, run, run.run_index < showcase_runs());
   e.cell = cell_index;
+  if (cp.innovation_table) {
+    e.innovations = innovation_rows(run);
+    e.has_innovations = true;
+  }
   return e;
 }
 
@@ -189,7 +195,7 @@ void ResultsWriter::Impl::write_history_rows(std::uint32_t r, const char* name, 
   h5::write(set, numeric_type(schema::dataset(name).element), start, count, rows.data());
 }
 
-void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& run) {
+void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& run, const EncodedRun& encoded) {
   const hsize_t n = run.records.size();
   const std::int64_t start = innovation_end;
   const std::vector<unsigned char> offsets = history_rows(ds::kInnovationOffset, run, 1, start);
@@ -203,17 +209,19 @@ void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& ru
   } else {
     write_history_rows(r, ds::kInnovationOffset, offsets, n);
   }
-  std::vector<schema::InnovationRecord> rows;
-  for (hsize_t k = 0; k < n; ++k)
-    for (const SatelliteInnovation& s : run.records[k].innovations)
-      rows.push_back({static_cast<std::int16_t>(s.prn), static_cast<std::uint8_t>(s.kind),
-                      static_cast<std::uint8_t>(s.accepted ? 1 : 0), s.normalized});
+  std::vector<schema::InnovationRecord> here;
+  if (!encoded.has_innovations) here = innovation_rows(run);
+  const std::vector<schema::InnovationRecord>& rows = encoded.has_innovations ? encoded.innovations : here;
   const hsize_t m = rows.size();
   h5::grow(d(ds::kInnovations), 0, static_cast<hsize_t>(start) + m);
-  // InnovationRecord is laid out as stored: on a little-endian host the stored type describes
-  // it exactly and HDF5 copies the rows without its (slow) compound conversion.
-  const h5::Id mem = schema::innovation_type(/*stored_form=*/std::endian::native == std::endian::little);
-  h5::write(d(ds::kInnovations), mem, {static_cast<hsize_t>(start)}, {m}, rows.data());
+  if (plans[static_cast<std::size_t>(cell)].innovations) {
+    append_innovation_rows(rows.data(), rows.size());
+  } else {
+    // InnovationRecord is laid out as stored: on a little-endian host the stored type describes
+    // it exactly and HDF5 copies the rows without its (slow) compound conversion.
+    const h5::Id mem = schema::innovation_type(/*stored_form=*/std::endian::native == std::endian::little);
+    h5::write(d(ds::kInnovations), mem, {static_cast<hsize_t>(start)}, {m}, rows.data());
+  }
   innovation_end = start + static_cast<std::int64_t>(m);
 }
 

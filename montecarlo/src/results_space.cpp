@@ -1,8 +1,8 @@
 // Results writer: a run is committed only when the output's file system has room for it. HDF5
 // does not recover from a write that fails for lack of space (the file is left with metadata it
-// could not flush, and the library crashes at exit), so the writer checks the free space before
-// each run against an upper bound of what the run allocates, and stops cleanly before the disk
-// is full: every completed run stays in a valid file that --resume continues once space is freed.
+// could not flush, and the library crashes at exit), so the writer checks before each run that
+// the free space (measured once per commit point, less the bounds of the runs written since)
+// covers an upper bound of what the run allocates, and stops cleanly before the disk is full: every completed run stays in a valid file that --resume continues once space is freed.
 #include "results_writer_impl.hpp"
 
 #include <fmt/format.h>
@@ -85,11 +85,16 @@ std::uint64_t ResultsWriter::Impl::run_bytes_bound(const RunResult& run) {
 
 void ResultsWriter::Impl::check_space(const RunResult& run) {
   const std::uint64_t need = run_bytes_bound(run);
-  const std::uint64_t have = free_bytes(path);
+  // The file system is asked once per commit point (the first run after one), and when the
+  // bounds taken off since would not leave room for this run: in between, the runs written
+  // allocate at most their bounds, so what was free less those bounds is still free.
+  if (pending.empty() || space_budget < need) space_budget = free_bytes(path);
+  const std::uint64_t have = space_budget;
   if (have < need)
     throw NoSpaceError(fmt::format("no space left on device writing {} ({} kB free, the next run may need up to "
                                    "{} kB)",
                                    path, have / 1024, need / 1024));
+  space_budget -= need;
   space_cell = cell;
 }
 

@@ -9,8 +9,12 @@
 #include "results_chunks.hpp"
 
 #include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,6 +46,7 @@ struct ResultsWriter::Impl {
   std::int64_t innovation_end = 0;
   bool closed = false;
   int space_cell = -1;  // cell whose once-per-cell allocations check_space has counted
+  std::uint64_t space_budget = 0;  // free bytes at the last measurement less the bounds since
   struct SpaceChunk {
     schema::Shape dataset_shape;
     std::uint64_t bytes;          // of one chunk
@@ -52,6 +57,33 @@ struct ResultsWriter::Impl {
   /// Per cell, the histories the parallel stage encodes; fixed once the file is open (read by
   /// encode_run from any thread).
   std::vector<CellChunkPlans> plans;
+  // ---- the innovations table's chunks (results_innovations.cpp) ----
+  /// A full chunk of the table waiting for its deflate, which any encode_run call (the parallel
+  /// stage) may take; the serial stage stores the chunks in row order at the next commit point.
+  struct InnovationJob {
+    const ChunkPlan* plan = nullptr;
+    hsize_t first = 0;                               // its first row
+    std::vector<schema::InnovationRecord> rows;      // a whole chunk, stored form
+    EncodedChunk chunk;                              // once deflated
+    enum class State { kQueued, kTaken, kDone } state = State::kQueued;  // under jobs_mutex
+  };
+  mutable std::mutex jobs_mutex;
+  mutable std::condition_variable jobs_done;
+  mutable std::deque<std::shared_ptr<InnovationJob>> jobs_queued;  // not yet taken
+  std::vector<std::shared_ptr<InnovationJob>> jobs;                // not yet stored, in row order
+  /// Rows of the table's last chunk (from row innovation_tail_first), loaded from the file at the
+  /// cell's first write; stored as a partial chunk at commit points.
+  std::vector<schema::InnovationRecord> innovation_tail;
+  hsize_t innovation_tail_first = 0;
+  bool innovation_tail_loaded = false;
+  bool innovation_tail_stored = true;  // the file holds the tail as it is
+  /// Append a run's rows (the table already grown to hold them).
+  void append_innovation_rows(const schema::InnovationRecord* rows, std::size_t m);
+  /// Store the finished chunks and the partial last one (commit points).
+  void store_innovation_chunks();
+  /// Deflate queued chunks (any thread; the parallel stage calls it beside each run).
+  void deflate_queued_chunks() const;
+
   // ---- the commit point (results_commit.cpp) ----
   /// Rows of run-indexed datasets of the pending runs, in run order (written as one hyperslab
   /// per contiguous range at the commit point instead of one write per value and run).
@@ -122,7 +154,7 @@ struct ResultsWriter::Impl {
   /// The run's histories: the encoded chunks as they are, the rest through ordinary writes.
   void write_histories(std::uint32_t r, const RunResult& run, const EncodedRun& encoded);
   void write_history_rows(std::uint32_t r, const char* name, const std::vector<unsigned char>& rows, hsize_t n);
-  void write_innovations(std::uint32_t r, const RunResult& run);
+  void write_innovations(std::uint32_t r, const RunResult& run, const EncodedRun& encoded);
   void write_whiteness(std::uint32_t r, const RunResult& run);
   void commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc);
 

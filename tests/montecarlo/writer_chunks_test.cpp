@@ -109,6 +109,52 @@ int compare_run_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const 
   return compared;
 }
 
+// Every chunk of each cell's innovations table ([N] records appended run after run, so chunks
+// span runs) against the chunks HDF5 writes for the same N records in a twin dataset (same type,
+// creation properties and extent). Returns the number of chunks compared.
+int compare_innovation_chunks(const std::string& path, const std::string& scratch_path, std::size_t cells) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << path;
+  const hid_t scratch = H5Fcreate(scratch_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(scratch, 0);
+  int compared = 0;
+  for (std::size_t k = 0; k < cells; ++k) {
+    const std::string name = "cells/cell_000" + std::to_string(k) + "/innovations";
+    const hid_t set = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+    EXPECT_GE(set, 0) << name;
+    const hid_t type = H5Dget_type(set);
+    const hid_t dcpl = H5Dget_create_plist(set);
+    const std::vector<hsize_t> dims = extent(set);
+    hsize_t chunk = 0;
+    H5Pget_chunk(dcpl, 1, &chunk);
+    std::vector<unsigned char> rows(dims[0] * H5Tget_size(type));
+    EXPECT_GE(H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
+    const hsize_t max = H5S_UNLIMITED;
+    const hid_t ss = H5Screate_simple(1, dims.data(), &max);
+    const hid_t tset = H5Dcreate2(scratch, ("innovations_" + std::to_string(k)).c_str(), type, ss, H5P_DEFAULT, dcpl,
+                                  H5P_DEFAULT);
+    EXPECT_GE(H5Dwrite(tset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
+    H5Dflush(tset);
+    for (hsize_t e = 0; e < dims[0]; e += chunk) {
+      const std::vector<hsize_t> at = {e};
+      std::uint32_t mask_file = 0, mask_hdf5 = 0;
+      const std::vector<unsigned char> ours = raw_chunk(set, at, &mask_file);
+      const std::vector<unsigned char> theirs = raw_chunk(tset, at, &mask_hdf5);
+      EXPECT_EQ(mask_file, mask_hdf5) << name << " row " << e;
+      EXPECT_EQ(ours, theirs) << name << " row " << e << ": " << ours.size() << " vs " << theirs.size() << " bytes";
+      ++compared;
+    }
+    H5Dclose(tset);
+    H5Sclose(ss);
+    H5Pclose(dcpl);
+    H5Tclose(type);
+    H5Dclose(set);
+  }
+  H5Fclose(scratch);
+  H5Fclose(f);
+  return compared;
+}
+
 TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
   test::TestDir dir("navmc_writer_chunks");
   const Campaign c = ci_tiny();  // full store, full covariance, innovations, a showcase run
@@ -148,6 +194,7 @@ TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
   // 4 cells x (15 histories x 4 runs + 2 showcase histories x 1 run), at least one chunk each.
   EXPECT_EQ(datasets, 4 * 17);
   EXPECT_GE(compared, 4 * (15 * 4 + 2));
+  EXPECT_GE(compare_innovation_chunks(o.output_path, dir.file("twin_innovations.h5"), c.cells.size()), 4);
 }
 
 // h5stat -S: "Unaccounted space" (bytes that are neither metadata, raw data nor tracked free
@@ -208,6 +255,10 @@ TEST(WriterCommitPoints, InterruptedAndResumedEqualsStraight) {
   const auto da = digest_results_file(o.output_path), db = digest_results_file(a.output_path);
   ASSERT_EQ(da.size(), db.size());
   for (std::size_t i = 0; i < da.size(); ++i) EXPECT_EQ(da[i], db[i]) << da[i].first;
+  // 40 runs per cell fill several innovation chunks, each spanning runs (and, in the resumed
+  // file, the stop): every one is the chunk HDF5 makes of the same rows.
+  EXPECT_GT(compare_innovation_chunks(o.output_path, dir.file("twin_straight.h5"), c.cells.size()), 4 * 2);
+  EXPECT_GT(compare_innovation_chunks(a.output_path, dir.file("twin_resumed.h5"), c.cells.size()), 4 * 2);
 }
 
 }  // namespace
