@@ -70,7 +70,7 @@ void ResultsWriter::Impl::write_flags(std::size_t count) {
 // counts and resumes).
 void ResultsWriter::Impl::commit_pending(const EnsembleAccumulator& acc) {
   if (pending.empty()) return;
-  store_innovation_chunks();
+  store_queued_chunks();
   write_staged();
   const std::size_t n = pending.size();
   const std::uint64_t b = pending_ordinal.back(), first = pending_ordinal.front();

@@ -1,13 +1,15 @@
-// Results writer: the innovations table ([N] rows appended run after run) stored as chunks the
-// writer builds itself. A run's rows land wherever the runs before it ended, so unlike the
-// per-run histories its chunks cannot be built beside the run: the serial stage only copies the
-// rows into the open chunk; each chunk that fills up is queued, deflated by whichever parallel
-// stage calls encode_run next (ResultsWriter::encode_run), and stored in row order at the next
-// commit point, together with the partial last chunk, so that a commit point leaves every row of
-// its runs in the file. The chunks are those HDF5's own pipeline (fill, shuffle, deflate) makes.
+// Results writer: chunks that depend on the runs before (the innovations table, [N] rows
+// appended run after run, and each run's innovation offsets into it) cannot be built beside the
+// run like the other histories. The serial stage only places the rows (copying them into the
+// table's open chunk); every full chunk of the table, and each run's offsets, is queued, deflated
+// by whichever parallel stage calls encode_run next (ResultsWriter::encode_run), and stored in
+// queue order at the next commit point, together with the table's partial last chunk, so that a
+// commit point leaves every row of its runs in the file. The chunks are those HDF5's own pipeline
+// (fill, shuffle, deflate) makes.
 #include "results_writer_impl.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace navmc::mc {
 
@@ -15,12 +17,15 @@ namespace ds = schema::ds;
 
 namespace {
 
-EncodedChunk encode_chunk(const ChunkPlan& plan, const std::vector<schema::InnovationRecord>& rows) {
-  std::vector<EncodedChunk> c = encode_rows(plan, rows.data(), rows.size());
-  return std::move(c.at(0));
-}
+void deflate_job(ResultsWriter::Impl::ChunkJob& job) { job.chunks = encode_rows(*job.plan, job.rows.data(), job.n_rows); }
 
 }  // namespace
+
+void ResultsWriter::Impl::queue_chunks(std::shared_ptr<ChunkJob> job) {
+  jobs.push_back(job);
+  const std::lock_guard lock(jobs_mutex);
+  jobs_queued.push_back(std::move(job));
+}
 
 void ResultsWriter::Impl::append_innovation_rows(const schema::InnovationRecord* rows, std::size_t m) {
   const ChunkPlan& plan = *plans[static_cast<std::size_t>(cell)].innovations;
@@ -35,81 +40,84 @@ void ResultsWriter::Impl::append_innovation_rows(const schema::InnovationRecord*
     }
     innovation_tail_loaded = true;
   }
-  if (m == 0) return;
-  innovation_tail_stored = false;
   std::size_t i = 0;
   while (i < m) {
     const std::size_t take = std::min<std::size_t>(m - i, static_cast<std::size_t>(per) - innovation_tail.size());
     innovation_tail.insert(innovation_tail.end(), rows + i, rows + i + take);
     i += take;
+    innovation_tail_stored = false;
     if (innovation_tail.size() < per) break;
-    auto job = std::make_shared<InnovationJob>();
+    auto job = std::make_shared<ChunkJob>();
     job->plan = &plan;
-    job->first = innovation_tail_first;
-    job->rows.swap(innovation_tail);
-    innovation_tail.reserve(static_cast<std::size_t>(per));
+    job->dataset = ds::kInnovations;
+    job->offset = {innovation_tail_first};
+    job->axis = 0;
+    job->rows.resize(innovation_tail.size() * sizeof(schema::InnovationRecord));
+    std::memcpy(job->rows.data(), innovation_tail.data(), job->rows.size());
+    job->n_rows = per;
+    queue_chunks(std::move(job));
+    innovation_tail.clear();
     innovation_tail_first += per;
-    jobs.push_back(job);
-    const std::lock_guard lock(jobs_mutex);
-    jobs_queued.push_back(std::move(job));
+    innovation_tail_stored = true;  // nothing left to store
   }
-  innovation_tail_stored = innovation_tail.empty();
 }
 
 void ResultsWriter::Impl::deflate_queued_chunks() const {
   for (;;) {
-    std::shared_ptr<InnovationJob> job;
+    std::shared_ptr<ChunkJob> job;
     {
       const std::lock_guard lock(jobs_mutex);
       if (jobs_queued.empty()) return;
       job = std::move(jobs_queued.front());
       jobs_queued.pop_front();
-      job->state = InnovationJob::State::kTaken;
+      job->state = ChunkJob::State::kTaken;
     }
-    EncodedChunk c = encode_chunk(*job->plan, job->rows);
+    deflate_job(*job);
     {
       const std::lock_guard lock(jobs_mutex);
-      job->chunk = std::move(c);
-      job->state = InnovationJob::State::kDone;
+      job->state = ChunkJob::State::kDone;
     }
     jobs_done.notify_all();
   }
 }
 
-void ResultsWriter::Impl::store_innovation_chunks() {
+void ResultsWriter::Impl::store_queued_chunks() {
   if (!jobs.empty()) {
     // What no parallel stage took yet is deflated here; what one is deflating is waited for.
-    std::vector<std::shared_ptr<InnovationJob>> mine;
+    std::vector<std::shared_ptr<ChunkJob>> mine;
     {
       const std::lock_guard lock(jobs_mutex);
       for (const auto& j : jobs)
-        if (j->state == InnovationJob::State::kQueued) {
-          j->state = InnovationJob::State::kTaken;
+        if (j->state == ChunkJob::State::kQueued) {
+          j->state = ChunkJob::State::kTaken;
           mine.push_back(j);
         }
-      jobs_queued.clear();  // they are all jobs of this cell, in `jobs`
+      jobs_queued.clear();  // every queued job is one of `jobs`
     }
     for (const auto& j : mine) {
-      EncodedChunk c = encode_chunk(*j->plan, j->rows);
+      deflate_job(*j);
       const std::lock_guard lock(jobs_mutex);
-      j->chunk = std::move(c);
-      j->state = InnovationJob::State::kDone;
+      j->state = ChunkJob::State::kDone;
     }
     std::unique_lock lock(jobs_mutex);
     jobs_done.wait(lock, [&] {
-      return std::all_of(jobs.begin(), jobs.end(),
-                         [](const auto& j) { return j->state == InnovationJob::State::kDone; });
+      return std::all_of(jobs.begin(), jobs.end(), [](const auto& j) { return j->state == ChunkJob::State::kDone; });
     });
     lock.unlock();
-    for (const auto& j : jobs)
-      h5::write_chunk(d(ds::kInnovations), {j->first}, j->chunk.filter_mask, j->chunk.bytes.data(),
-                      j->chunk.bytes.size());
+    for (const auto& j : jobs) {
+      std::vector<hsize_t> at = j->offset;
+      for (const EncodedChunk& c : j->chunks) {
+        at[j->axis] = j->offset[j->axis] + c.epoch;
+        h5::write_chunk(d(j->dataset), at, c.filter_mask, c.bytes.data(), c.bytes.size());
+      }
+    }
     jobs.clear();
   }
   if (!innovation_tail_stored) {
     const ChunkPlan& plan = *plans[static_cast<std::size_t>(cell)].innovations;
-    const EncodedChunk c = encode_chunk(plan, innovation_tail);
-    h5::write_chunk(d(ds::kInnovations), {innovation_tail_first}, c.filter_mask, c.bytes.data(), c.bytes.size());
+    const std::vector<EncodedChunk> c = encode_rows(plan, innovation_tail.data(), innovation_tail.size());
+    h5::write_chunk(d(ds::kInnovations), {innovation_tail_first}, c.at(0).filter_mask, c.at(0).bytes.data(),
+                    c.at(0).bytes.size());
     innovation_tail_stored = true;
   }
 }

@@ -198,14 +198,17 @@ void ResultsWriter::Impl::write_history_rows(std::uint32_t r, const char* name, 
 void ResultsWriter::Impl::write_innovations(std::uint32_t r, const RunResult& run, const EncodedRun& encoded) {
   const hsize_t n = run.records.size();
   const std::int64_t start = innovation_end;
-  const std::vector<unsigned char> offsets = history_rows(ds::kInnovationOffset, run, 1, start);
+  std::vector<unsigned char> offsets = history_rows(ds::kInnovationOffset, run, 1, start);
   if (const ChunkPlan* p = plans[static_cast<std::size_t>(cell)].find(ds::kInnovationOffset)) {
-    std::vector<hsize_t> at(p->rank, 0);
-    at[0] = r;
-    for (const EncodedChunk& c : encode_rows(*p, offsets.data(), n)) {
-      at[1] = c.epoch;
-      h5::write_chunk(d(ds::kInnovationOffset), at, c.filter_mask, c.bytes.data(), c.bytes.size());
-    }
+    auto job = std::make_shared<ChunkJob>();
+    job->plan = p;
+    job->dataset = ds::kInnovationOffset;
+    job->offset.assign(p->rank, 0);
+    job->offset[0] = r;
+    job->axis = 1;
+    job->rows = std::move(offsets);
+    job->n_rows = n;
+    queue_chunks(std::move(job));
   } else {
     write_history_rows(r, ds::kInnovationOffset, offsets, n);
   }

@@ -57,30 +57,36 @@ struct ResultsWriter::Impl {
   /// Per cell, the histories the parallel stage encodes; fixed once the file is open (read by
   /// encode_run from any thread).
   std::vector<CellChunkPlans> plans;
-  // ---- the innovations table's chunks (results_innovations.cpp) ----
-  /// A full chunk of the table waiting for its deflate, which any encode_run call (the parallel
-  /// stage) may take; the serial stage stores the chunks in row order at the next commit point.
-  struct InnovationJob {
+  // ---- chunks deflated later (results_innovations.cpp) ----
+  /// Rows the serial stage placed whose chunks (those of the innovations table, the innovation
+  /// offsets of a run: both depend on the runs before) wait for their deflate, which any
+  /// encode_run call (the parallel stage) may take; the serial stage stores them in queue order
+  /// at the next commit point.
+  struct ChunkJob {
     const ChunkPlan* plan = nullptr;
-    hsize_t first = 0;                               // its first row
-    std::vector<schema::InnovationRecord> rows;      // a whole chunk, stored form
-    EncodedChunk chunk;                              // once deflated
+    const char* dataset = nullptr;                   // schema::ds, of the open cell
+    std::vector<hsize_t> offset;                     // of its first chunk
+    std::size_t axis = 0;                            // the chunked axis (epochs or rows)
+    std::vector<unsigned char> rows;                 // plan's element type, row-major
+    hsize_t n_rows = 0;
+    std::vector<EncodedChunk> chunks;                // once deflated
     enum class State { kQueued, kTaken, kDone } state = State::kQueued;  // under jobs_mutex
   };
   mutable std::mutex jobs_mutex;
   mutable std::condition_variable jobs_done;
-  mutable std::deque<std::shared_ptr<InnovationJob>> jobs_queued;  // not yet taken
-  std::vector<std::shared_ptr<InnovationJob>> jobs;                // not yet stored, in row order
+  mutable std::deque<std::shared_ptr<ChunkJob>> jobs_queued;  // not yet taken
+  std::vector<std::shared_ptr<ChunkJob>> jobs;                // not yet stored, in queue order
+  void queue_chunks(std::shared_ptr<ChunkJob> job);
   /// Rows of the table's last chunk (from row innovation_tail_first), loaded from the file at the
   /// cell's first write; stored as a partial chunk at commit points.
-  std::vector<schema::InnovationRecord> innovation_tail;
+  std::vector<schema::InnovationRecord> innovation_tail;  // of the innovations table
   hsize_t innovation_tail_first = 0;
   bool innovation_tail_loaded = false;
   bool innovation_tail_stored = true;  // the file holds the tail as it is
   /// Append a run's rows (the table already grown to hold them).
   void append_innovation_rows(const schema::InnovationRecord* rows, std::size_t m);
-  /// Store the finished chunks and the partial last one (commit points).
-  void store_innovation_chunks();
+  /// Store the queued chunks and the innovations' partial last one (commit points).
+  void store_queued_chunks();
   /// Deflate queued chunks (any thread; the parallel stage calls it beside each run).
   void deflate_queued_chunks() const;
 
