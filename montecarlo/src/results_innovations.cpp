@@ -17,7 +17,14 @@ namespace ds = schema::ds;
 
 namespace {
 
-void deflate_job(ResultsWriter::Impl::ChunkJob& job) { job.chunks = encode_rows(*job.plan, job.rows.data(), job.n_rows); }
+// Never throws: a job that failed must still end (the serial stage waits for it).
+void deflate_job(ResultsWriter::Impl::ChunkJob& job) noexcept {
+  try {
+    job.chunks = encode_rows(*job.plan, job.rows.data(), job.n_rows);
+  } catch (...) {
+    job.error = std::current_exception();
+  }
+}
 
 }  // namespace
 
@@ -105,6 +112,7 @@ void ResultsWriter::Impl::store_queued_chunks() {
     });
     lock.unlock();
     for (const auto& j : jobs) {
+      if (j->error) std::rethrow_exception(j->error);
       std::vector<hsize_t> at = j->offset;
       for (const EncodedChunk& c : j->chunks) {
         at[j->axis] = j->offset[j->axis] + c.epoch;

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -70,6 +71,7 @@ struct ResultsWriter::Impl {
     std::vector<unsigned char> rows;                 // plan's element type, row-major
     hsize_t n_rows = 0;
     std::vector<EncodedChunk> chunks;                // once deflated
+    std::exception_ptr error;                        // of the deflate, rethrown by the serial stage
     enum class State { kQueued, kTaken, kDone } state = State::kQueued;  // under jobs_mutex
   };
   mutable std::mutex jobs_mutex;
