@@ -9,8 +9,13 @@
 #include "results_chunks.hpp"
 
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,6 +47,7 @@ struct ResultsWriter::Impl {
   std::int64_t innovation_end = 0;
   bool closed = false;
   int space_cell = -1;  // cell whose once-per-cell allocations check_space has counted
+  std::uint64_t space_budget = 0;  // free bytes at the last measurement less the bounds since
   struct SpaceChunk {
     schema::Shape dataset_shape;
     std::uint64_t bytes;          // of one chunk
@@ -52,6 +58,40 @@ struct ResultsWriter::Impl {
   /// Per cell, the histories the parallel stage encodes; fixed once the file is open (read by
   /// encode_run from any thread).
   std::vector<CellChunkPlans> plans;
+  // ---- chunks deflated later (results_innovations.cpp) ----
+  /// Rows the serial stage placed whose chunks (those of the innovations table, the innovation
+  /// offsets of a run: both depend on the runs before) wait for their deflate, which any
+  /// encode_run call (the parallel stage) may take; the serial stage stores them in queue order
+  /// at the next commit point.
+  struct ChunkJob {
+    const ChunkPlan* plan = nullptr;
+    const char* dataset = nullptr;                   // schema::ds, of the open cell
+    std::vector<hsize_t> offset;                     // of its first chunk
+    std::size_t axis = 0;                            // the chunked axis (epochs or rows)
+    std::vector<unsigned char> rows;                 // plan's element type, row-major
+    hsize_t n_rows = 0;
+    std::vector<EncodedChunk> chunks;                // once deflated
+    std::exception_ptr error;                        // of the deflate, rethrown by the serial stage
+    enum class State { kQueued, kTaken, kDone } state = State::kQueued;  // under jobs_mutex
+  };
+  mutable std::mutex jobs_mutex;
+  mutable std::condition_variable jobs_done;
+  mutable std::deque<std::shared_ptr<ChunkJob>> jobs_queued;  // not yet taken
+  std::vector<std::shared_ptr<ChunkJob>> jobs;                // not yet stored, in queue order
+  void queue_chunks(std::shared_ptr<ChunkJob> job);
+  /// Rows of the table's last chunk (from row innovation_tail_first), loaded from the file at the
+  /// cell's first write; stored as a partial chunk at commit points.
+  std::vector<schema::InnovationRecord> innovation_tail;  // of the innovations table
+  hsize_t innovation_tail_first = 0;
+  bool innovation_tail_loaded = false;
+  bool innovation_tail_stored = true;  // the file holds the tail as it is
+  /// Append a run's rows (the table already grown to hold them).
+  void append_innovation_rows(const schema::InnovationRecord* rows, std::size_t m);
+  /// Store the queued chunks and the innovations' partial last one (commit points).
+  void store_queued_chunks();
+  /// Deflate queued chunks (any thread; the parallel stage calls it beside each run).
+  void deflate_queued_chunks() const;
+
   // ---- the commit point (results_commit.cpp) ----
   /// Rows of run-indexed datasets of the pending runs, in run order (written as one hyperslab
   /// per contiguous range at the commit point instead of one write per value and run).
@@ -122,7 +162,7 @@ struct ResultsWriter::Impl {
   /// The run's histories: the encoded chunks as they are, the rest through ordinary writes.
   void write_histories(std::uint32_t r, const RunResult& run, const EncodedRun& encoded);
   void write_history_rows(std::uint32_t r, const char* name, const std::vector<unsigned char>& rows, hsize_t n);
-  void write_innovations(std::uint32_t r, const RunResult& run);
+  void write_innovations(std::uint32_t r, const RunResult& run, const EncodedRun& encoded);
   void write_whiteness(std::uint32_t r, const RunResult& run);
   void commit(std::uint32_t r, const RunResult& run, const EnsembleAccumulator& acc);
 
