@@ -470,6 +470,17 @@ CampaignOutcome run_campaign(const Campaign& campaign, const RunOptions& opt) {
   return out;
 }
 
+// What the columns are, in the output itself: tight and loose cells often show nearly the same
+// h_end beside very different ANEES, which reads like a bug but is the paired design.
+constexpr const char* kSummaryFootnote =
+    "h_end: horizontal position error sqrt(N^2 + E^2) at each ok run's last record (the file's\n"
+    "  run_final_horizontal_error_m), mean and max over the cell's ok runs, large-error runs included.\n"
+    "t_end: latest last-record time of an ok run. ANEES/n end: mean NEES at the last record epoch over\n"
+    "  the runs in the statistics (stats/), divided by the cell's n_states (17 tight, 15 loose).\n"
+    "Run i of every cell draws the same errors: cells that differ only in the filter see the same GPS\n"
+    "  errors, so their h_end can agree closely (tight and loose while >= 4 satellites are tracked)\n"
+    "  while their ANEES differs.\n";
+
 std::string format_summary(const CampaignOutcome& o) {
   std::string s;
   std::size_t w = 4;
@@ -490,6 +501,7 @@ std::string format_summary(const CampaignOutcome& o) {
                      c.tally.ok ? c.tally.mean_final_horizontal_error : std::nan(""),
                      c.tally.ok ? c.tally.max_final_horizontal_error : std::nan(""), c.final_anees);
   }
+  s += kSummaryFootnote;
   bool header = false;
   for (const CellSummary& c : o.cells) {
     for (const auto& [reason, n] : c.tally.reasons) {
