@@ -54,9 +54,8 @@ void apply_imu_grade(Scenario& s, const std::string& grade, const std::string& b
     }
     s.imu_grade = grade;
   }
-  // The filter stays matched to the truth unless the base scenario deliberately mismatches it.
-  const ImuErrorModel filter_imu = filter_imu_model(s);
-  s.filter = derive_filter_config(filter_imu, s.gnss, s.filter);
+  // Keys the base scenario's [filter] sets win; every other filter model follows this truth.
+  rederive_filter(s);
 }
 
 void apply_gps_rate(Scenario& s, double rate_hz) { s.gnss.rate_hz = rate_hz; }

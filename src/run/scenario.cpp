@@ -3,6 +3,7 @@
 #include "navmc/gnss/receiver_clock.hpp"
 #include "navmc/imu/imu_grade.hpp"
 #include "navmc/units.hpp"
+#include "scenario_toml_detail.hpp"
 
 #include <cmath>
 
@@ -106,7 +107,13 @@ filter::FilterConfig derive_filter_config(const ImuErrorModel& imu, const GnssCo
 
 Scenario default_scenario() {
   // Parsed once: the embedded text never changes, and a campaign asks for it per cell.
-  static const Scenario builtin = parse_scenario_string(builtin_scenario_text(), "builtin.toml", "");
+  static const Scenario builtin = [] {
+    Scenario s = parse_scenario_string(builtin_scenario_text(), "builtin.toml", "");
+    // Its [filter] tuning is the built-in default for its tactical truth, not a user's setting:
+    // a campaign factor that changes the truth derives the filter anew (rederive_filter()).
+    s.filter_keys.reset();
+    return s;
+  }();
   return builtin;
 }
 
@@ -115,6 +122,16 @@ ImuErrorModel filter_imu_model(const Scenario& s) {
   const std::string& g = s.filter_imu_grade;
   if (g.size() >= 5 && g.compare(g.size() - 5, 5, ".toml") == 0) return load_imu_grade_file(g);
   return imu_grade(g);
+}
+
+void rederive_filter(Scenario& s) {
+  if (!s.filter_keys) {
+    s.filter = derive_filter_config(filter_imu_model(s), s.gnss, s.filter);
+    return;
+  }
+  // Re-reading the table is the one way to know which models its keys fixed, including keys
+  // added to [filter] later.
+  detail::parse_filter_table(s.filter_keys->table, s.filter_keys->base_dir, s);
 }
 
 bool Scenario::operator==(const Scenario& o) const {

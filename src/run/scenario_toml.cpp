@@ -114,6 +114,7 @@ Scenario parse_scenario_table(const TomlTable& root, const std::string& base_dir
 
   if (auto f = root.find_table("filter")) {
     detail::parse_filter_table(*f, base_dir, s);
+    s.filter_keys = std::make_shared<const FilterKeys>(FilterKeys{*f, base_dir});
   } else {
     s.filter = derive_filter_config(s.imu, s.gnss, filter::FilterConfig{});
   }

@@ -3,6 +3,7 @@ add_navmc_test(NAME montecarlo_campaign_test SOURCES campaign_test.cpp LIBS navm
 # The filter_states factor against `[filter] states` (< 1 s).
 add_navmc_test(NAME montecarlo_filter_states_factor_test SOURCES filter_states_factor_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 # The imu_grade factor keeps the base scenario's explicit [filter] keys (< 1 s).
+add_navmc_test(NAME montecarlo_imu_grade_factor_test SOURCES imu_grade_factor_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 # The run summary table against the file it summarises (~1 s).
 add_navmc_test(NAME montecarlo_summary_table_test SOURCES summary_table_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 add_navmc_test(NAME montecarlo_runner_test SOURCES runner_test.cpp LIBS navmc_montecarlo TIMEOUT 300)

@@ -14,6 +14,7 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -88,6 +89,13 @@ struct RecordOptions {
   bool operator==(const RecordOptions&) const = default;
 };
 
+/// A scenario's `[filter]` table as written, and the directory its relative paths resolve
+/// against: what rederive_filter() re-reads.
+struct FilterKeys {
+  TomlTable table;
+  std::string base_dir;
+};
+
 struct Scenario {
   std::string name = "default";   ///< key `name`
   std::string description;        ///< key `description`
@@ -111,6 +119,10 @@ struct Scenario {
   /// The file and key lines it was parsed from (empty for a scenario built in code), so that
   /// checks after parsing (outage past the end of a profile) name the key's line.
   ConfigSource source;
+  /// The `[filter]` table it was parsed from (null without one, or for a scenario built in code),
+  /// so that a campaign factor changing the truth IMU keeps every key set there
+  /// (rederive_filter()). Shared by copies; not compared by ==.
+  std::shared_ptr<const FilterKeys> filter_keys;
 
   /// Checks everything that can be checked without building the trajectory.
   std::optional<std::string> validate() const;
@@ -127,10 +139,22 @@ struct Scenario {
 filter::FilterConfig derive_filter_config(const ImuErrorModel& filter_imu, const GnssConfig& gnss,
                                           const filter::FilterConfig& base);
 
+/// Re-derive s.filter (and s.filter_imu_grade, s.coupling, s.init, s.initial_error) after s.imu
+/// changed, as if the scenario had been parsed with that truth IMU: every key of its `[filter]`
+/// table (s.filter_keys) wins, every other model is the matched one derive_filter_config() gives
+/// for the filter's IMU (`[filter] imu_grade`, else the new truth), scale-factor P0 included.
+/// Without a table: derive_filter_config(filter_imu_model(s), s.gnss, s.filter). Not for
+/// concurrent use on copies of one parsed scenario (the table records which keys were read).
+/// @throws ConfigError naming the file, line and key (e.g. scale-factor states on a truth IMU
+/// without a scale-factor error and no `*_scale_factor_sigma_ppm` key)
+void rederive_filter(Scenario& s);
+
 /// Built-in scenario: `montecarlo/scenarios/builtin.toml`, embedded in the library at build time
 /// (the single source of the built-in defaults): a 6-minute generated flight (straight, turns,
 /// climb, descent, acceleration) with the tactical IMU, nominal 24-satellite GPS at 10 Hz and a
-/// 30 s full outage at 300 s, tightly coupled filter with the truth's noise models.
+/// 30 s full outage at 300 s, tightly coupled filter with the truth's noise models. Its
+/// `filter_keys` is null: its `[filter]` keys are defaults, not a user's, so rederive_filter()
+/// (campaign factor `imu_grade`) derives every model anew, keeping P0 position/velocity/attitude.
 Scenario default_scenario();
 
 /// The IMU model the filter assumes: the truth's, or the built-in grade / grade file named by

@@ -150,9 +150,10 @@ Campaign parse_campaign_string(const std::string& text, const std::string& name,
 /// (default_flight()); anything else is a Groves-format profile CSV (resolved against `base_dir`).
 /// @throws ConfigError if the profile file does not exist
 void apply_trajectory(Scenario& s, const std::string& value, const std::string& base_dir);
-/// `imu_grade`: sets the truth IMU model and re-derives the matched filter from it (or from
-/// `filter.imu_grade` when the base scenario sets a deliberate mismatch) via derive_filter_config,
-/// keeping the filter's P0 position/velocity/attitude sigmas and scales.
+/// `imu_grade`: sets the truth IMU model and re-derives the filter (rederive_filter()): every key
+/// the base scenario's `[filter]` table sets wins (`filter.imu_grade`: a deliberate mismatch),
+/// every other model is matched to this grade. Applied before the factors that change the filter
+/// (r_scale, q_scale, filter_states), whose changes it would otherwise undo.
 void apply_imu_grade(Scenario& s, const std::string& grade, const std::string& base_dir);
 /// `gps_rate_hz`: GPS measurement rate (Hz); imu_rate / gps_rate must be an integer.
 void apply_gps_rate(Scenario& s, double rate_hz);
