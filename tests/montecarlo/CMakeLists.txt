@@ -7,10 +7,18 @@ add_navmc_test(NAME montecarlo_imu_grade_factor_test SOURCES imu_grade_factor_te
 # The run summary table against the file it summarises (~1 s).
 add_navmc_test(NAME montecarlo_summary_table_test SOURCES summary_table_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 add_navmc_test(NAME montecarlo_runner_test SOURCES runner_test.cpp LIBS navmc_montecarlo TIMEOUT 300)
-# Black-box tests of `navmc run` (signals, exit codes): about 15 s.
+# Black-box tests of `navmc run` (signals, exit codes): about 15 s idle, 90-110 s under load.
 add_navmc_test(NAME montecarlo_cli_test SOURCES cli_test.cpp LIBS navmc_montecarlo LABELS slow TIMEOUT 180)
 target_compile_definitions(montecarlo_cli_test PRIVATE NAVMC_EXE="$<TARGET_FILE:navmc>")
 add_dependencies(montecarlo_cli_test navmc)
+# The two resume-equals-uninterrupted cases (the reference campaign and two interrupted ones, most
+# of its time) as a second ctest entry, so the halves run at once and each stays far from its
+# timeout; every case still runs, with its own temporary directory (per process).
+set_tests_properties(montecarlo_cli_test PROPERTIES
+  ENVIRONMENT "NAVMC_SOURCE_DIR=${PROJECT_SOURCE_DIR};GTEST_FILTER=-*CompletesIdentically")
+add_test(NAME montecarlo_cli_resume_test COMMAND montecarlo_cli_test --gtest_filter=*CompletesIdentically)
+set_tests_properties(montecarlo_cli_resume_test PROPERTIES LABELS slow TIMEOUT 180
+  ENVIRONMENT "NAVMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 # GPS-denial window (format 1.2): rule, run engine vs simulator truth, storage (~2 s).
 add_navmc_test(NAME montecarlo_denial_window_test SOURCES denial_window_test.cpp LIBS navmc_montecarlo TIMEOUT 60)
 # Shards, merge and build identity (issue 15 items 2, 4): ~3 s.
