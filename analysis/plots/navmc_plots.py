@@ -37,6 +37,8 @@ DISPLAY = {
     "attitude": (1.0 / RAD2DEG, "deg"),
     "accel_bias": (UG, "µg"),
     "gyro_bias": (DPH, "deg/h"),
+    "accel_scale_factor": (1e-6, "ppm"),
+    "gyro_scale_factor": (1e-6, "ppm"),
 }
 
 
@@ -72,6 +74,8 @@ TITLES = {
     "accel_bias": "Accelerometer bias estimation error (body)",
     "gyro_bias": "Gyro bias (drift) estimation error (body)",
     "clock": "Receiver clock error",
+    "accel_scale_factor": "Accelerometer scale-factor estimation error (body)",
+    "gyro_scale_factor": "Gyro scale-factor estimation error (body)",
 }
 
 
@@ -186,7 +190,7 @@ def plot_envelopes(out_dir, g, cell, run):
             ax.fill_between(t, m - 3 * s, m + 3 * s, color="tab:blue", alpha=0.25, label="ensemble mean ±3σ")
             ax.plot(t, 3 * f, "r--", lw=0.8, label="filter ±3σ (mean)")
             ax.plot(t, -3 * f, "r--", lw=0.8)
-            if lc is not None:
+            if lc is not None and j < lc["rms"].shape[1]:  # LinCov may not model the optional blocks
                 lt, lr = lc["time"][:], lc["rms"][:, j] / sc
                 lt, lr = lt[window(lt)], lr[window(lt)]
                 ax.plot(lt, 3 * lr, "g:", lw=1.0, label="LinCov ±3 RMS")

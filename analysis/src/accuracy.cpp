@@ -54,7 +54,7 @@ double value(const RunHistory& h, const Quantity& q, std::size_t k) {
     case Source::kVelNed: return h.vel_ned[k * 3 + i];
     case Source::kAttRpy: return h.att_rpy_deg[k * 3 + i];
     case Source::kAttNed: return h.att_ned_deg[k * 3 + i];
-    case Source::kErrorState: return h.error[k * kNx + i];
+    case Source::kErrorState: return h.error[k * static_cast<std::size_t>(h.width) + i];
     case Source::kHorizontal: return std::hypot(h.pos_ned[k * 3], h.pos_ned[k * 3 + 1]);
   }
   return kNaN;

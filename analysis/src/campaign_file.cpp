@@ -30,7 +30,6 @@ using schema::CellExtent;
 using schema::DatasetDef;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr hsize_t kNx = state::kNx;
 
 static_assert(sizeof(StoredInnovation) == sizeof(schema::InnovationRecord) &&
                   offsetof(StoredInnovation, prn) == offsetof(schema::InnovationRecord, prn) &&
@@ -68,10 +67,17 @@ void read_state_vocabulary(const AttrReader& a, CellInfo& c) {
     c.nees_blocks = a.get<std::vector<std::string>>(k::kCellNeesBlocks);
     c.nees_block_dof = a.get<std::vector<std::int64_t>>(k::kCellNeesBlockDof);
     if (static_cast<int>(c.state_names.size()) != c.n_states || c.state_units.size() != c.state_names.size() ||
-        c.nees_block_dof.size() != c.nees_blocks.size())
+        c.nees_block_dof.size() != c.nees_blocks.size() || c.nees_blocks.empty() ||
+        c.nees_blocks.size() > static_cast<std::size_t>(kMaxRecordedBlocks))
       throw schema::FormatError(fmt::format("{}: state_names/state_units ({}/{}) do not match n_states = {}, or "
-                                            "nees_blocks/nees_block_dof differ in length",
-                                            a.where(), c.state_names.size(), c.state_units.size(), c.n_states));
+                                            "nees_blocks/nees_block_dof differ in length or exceed {}",
+                                            a.where(), c.state_names.size(), c.state_units.size(), c.n_states,
+                                            kMaxRecordedBlocks));
+    std::int64_t dof = 0;
+    for (std::int64_t d : c.nees_block_dof) dof += d;
+    if (dof != c.n_states)
+      throw schema::FormatError(fmt::format("{}: nees_block_dof sums to {}, not n_states = {}", a.where(), dof,
+                                            c.n_states));
     return;
   }
   for (const state::StateBlock& b : state::kStateBlocks) {
@@ -143,11 +149,17 @@ void check_cell_values(const FileContext& fc, const AttrReader& a, const CellInf
     throw AnalysisInputError(fmt::format("{}: attribute `{}` = {}; expected {}", a.where(), d.name, value, expected));
   };
   if (c.runs != fc.runs) bad(k::kRuns, std::to_string(c.runs), fmt::format("{} (root runs_per_cell)", fc.runs));
-  const int expected_states = c.coupling == "tight" ? 17 : 15;
   if (c.coupling != "tight" && c.coupling != "loose" && c.coupling != "ins-only")
     bad(k::kCoupling, "\"" + c.coupling + "\"", "\"tight\", \"loose\" or \"ins-only\"");
-  if (c.n_states != expected_states)
-    bad(k::kNStates, std::to_string(c.n_states), fmt::format("{} for coupling \"{}\"", expected_states, c.coupling));
+  // A tightly coupled filter records 17 states, more with optional blocks (format >= 1.3: the
+  // cell's state vocabulary names them).
+  const bool tight = c.coupling == "tight";
+  const bool cell_vocabulary = a.written(k::kCellStateNames);
+  if (tight ? !(c.n_states == 17 || (cell_vocabulary && c.n_states > 17 && c.n_states <= kMaxRecordedStates))
+            : c.n_states != 15)
+    bad(k::kNStates, std::to_string(c.n_states),
+        tight ? fmt::format("17 (or up to {} with optional states) for coupling \"tight\"", kMaxRecordedStates)
+              : fmt::format("15 for coupling \"{}\"", c.coupling));
   if (!(c.record_interval > 0.0 && std::isfinite(c.record_interval)))
     bad(k::kRecordIntervalS, fmt::format("{}", c.record_interval), "a finite interval > 0 (s)");
   if (c.outage_start.size() != c.outage_length.size() || c.outage_start.size() != c.outage_kind.size())
@@ -164,7 +176,6 @@ void read_cell_attrs(const FileContext& fc, const AttrReader& a, const h5::Id& g
   c.index = narrow(a.get<std::int64_t>(k::kIndex));
   c.runs = narrow(a.get<std::int64_t>(k::kRuns));
   c.n_states = narrow(a.get<std::int64_t>(k::kNStates));
-  read_state_vocabulary(a, c);
   c.coupling = a.get<std::string>(k::kCoupling);
   c.imu_grade = a.get<std::string>(k::kImuGrade);
   c.filter_imu_grade = a.get<std::string>(k::kFilterImuGrade);
@@ -186,6 +197,9 @@ void read_cell_attrs(const FileContext& fc, const AttrReader& a, const h5::Id& g
       a.get_if_written<std::string>(k::kDenialKind).value_or(schema::denial_kind(c.outage_kind, jammer));
   for (const schema::AttrDef& d : schema::cell_attrs()) require(a, d);
   check_cell_values(fc, a, c);
+  read_state_vocabulary(a, c);
+  c.width = recorded_width(c.n_states);
+  c.block_width = recorded_block_width(static_cast<int>(c.nees_blocks.size()));
   c.factors = a.get<std::vector<std::string>>(k::kFactors);
   for (const std::string& key : c.factors) {
     if (!h5::has_attr(g, key))
@@ -236,6 +250,8 @@ CellInfo read_cell(const FileContext& fc, const h5::Id& file, const std::string&
   read_cell_attrs(fc, a, g, c);
   CellExtent e;
   e.runs = static_cast<hsize_t>(std::max(0, c.runs));
+  e.states = static_cast<hsize_t>(c.width);
+  e.blocks = static_cast<hsize_t>(c.block_width);
   if (!h5::exists(g, ds::kTime)) throw schema::FormatError(where + ": dataset `time` missing");
   e.epochs = h5::dims(h5::open_dataset(g, ds::kTime)).at(0);
   if (h5::exists(g, ds::kTruthStates)) {
@@ -377,6 +393,8 @@ struct CellReader {
     extent.runs = static_cast<hsize_t>(std::max(0, c.runs));
     extent.epochs = h5::dims(h5::open_dataset(group, ds::kTime)).at(0);
     extent.showcase_runs = static_cast<hsize_t>(std::max(0, c.trajectory_runs));
+    extent.states = static_cast<hsize_t>(c.width);
+    extent.blocks = static_cast<hsize_t>(c.block_width);
   }
   h5::Id open(const char* name) const { return schema::open_checked(group, schema::dataset(name), extent, where); }
   template <typename T>
@@ -464,6 +482,8 @@ CellStats CampaignFile::stats(const CellInfo& cell) const {
   return guarded(path_, [&] {
     const CellReader c(impl_->file, path_, cell);
     CellStats s;
+    s.width = cell.width;
+    s.block_width = cell.block_width;
     s.time = c.whole<double>(ds::kTime);
     s.count = c.whole<std::int64_t>(ds::kCount);
     s.error_mean = c.whole<double>(ds::kErrorMean);
@@ -518,9 +538,12 @@ RunHistory CampaignFile::read_run(const CellInfo& cell, int run, const RunFields
     RunHistory h;
     h.epochs = static_cast<int>(c.extent.epochs);
     if (fl.nees) c.run_row(ds::kNees, r, 0, h.nees, kNaN);
-    if (fl.error) c.run_row(ds::kError, r, kNx, h.error, kNaN);
-    if (fl.sigma) c.run_row(ds::kSigma, r, kNx, h.sigma, kNaN);
-    if (fl.nees_block) c.run_row(ds::kNeesBlock, r, kNeesBlocks, h.nees_block, kNaN);
+    h.width = cell.width;
+    h.block_width = cell.block_width;
+    const auto w = static_cast<hsize_t>(cell.width), bw = static_cast<hsize_t>(cell.block_width);
+    if (fl.error) c.run_row(ds::kError, r, w, h.error, kNaN);
+    if (fl.sigma) c.run_row(ds::kSigma, r, w, h.sigma, kNaN);
+    if (fl.nees_block) c.run_row(ds::kNeesBlock, r, bw, h.nees_block, kNaN);
     if (fl.nis) {
       c.run_row(ds::kNis, r, 0, h.nis, kNaN);
       c.run_row(ds::kNisDof, r, 0, h.nis_dof, std::int16_t{0});

@@ -51,7 +51,7 @@ RunPasses read_runs(const CampaignFile& file, const CellInfo& cell, const std::v
   p.outage = std::make_unique<OutagePass>(cell, st.time, opt, a.run_outage_end_horizontal);
   if (!a.histories) return p;
   p.accuracy = std::make_unique<AccuracyPass>(cell, st.time, static_cast<int>(a.phases.size()));
-  p.ratio = std::make_unique<StateRatioPass>(E, cell.n_states);
+  p.ratio = std::make_unique<StateRatioPass>(E, cell.n_states, cell.width);
   p.mse = std::make_unique<MsePass>(E, cell.n_states);
   if (cell.has_innovations) p.whiteness = std::make_unique<RecordWhitenessPass>(opt.max_lag);
   RunFields fields;
@@ -114,15 +114,15 @@ CellAnalysis analyze_cell(const CampaignFile& file, const CellInfo& cell, const 
   a.plan = plan_hard_tests(cell, samples, opt.alpha);
   const double alpha = a.plan.alpha_test;
 
-  a.anees = nees_series(st, -1, cell.n_states, alpha);
-  for (int b = 0; b < kNeesBlocks; ++b)
-    if (b != kNeesClk || cell.n_states == kNx) a.blocks.push_back(nees_series(st, b, cell.n_states, alpha));
+  a.anees = nees_series(st, cell, -1, alpha);
+  // Every block of the cell's layout, in plan_hard_tests' order.
+  for (int b = 0; b < static_cast<int>(cell.nees_blocks.size()); ++b) a.blocks.push_back(nees_series(st, cell, b, alpha));
   a.nis = nis_series(st, alpha);
   a.nis_available = cell.coupling != "ins-only" && a.nis.evaluated();
   pooled_nis(st, alpha, a);
   if (passes.accuracy) a.accuracy = passes.accuracy->rows();
   const std::vector<Checkpoint> cps = checkpoints(cell, st.time);
-  a.states = state_checks(st, passes.ratio.get(), cell.n_states, cps, alpha);
+  a.states = state_checks(st, passes.ratio.get(), cell, cps, alpha);
   if (passes.whiteness) a.whiteness = record_whiteness(*passes.whiteness, cell.record_interval, opt.max_lag, alpha);
   // The GPS-epoch sums are over whole runs: a window that drops epochs cannot use them.
   a.whiteness_gps_epochs = cell.has_gps_whiteness && a.window_first_epoch == 0;

@@ -18,10 +18,6 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr int kNx = state::kNx;
 
-// The state vocabulary of the file, from the core's block table (state_layout.hpp).
-inline constexpr const std::array<const char*, kNx>& kStateNames = state::kStateNames;
-inline constexpr const std::array<const char*, kNx>& kStateUnits = state::kStateUnits;
-
 /// An epoch at which per-state and credibility tests are made.
 struct Checkpoint {
   int epoch;
@@ -59,8 +55,9 @@ CellStats completed_run_stats(const CampaignFile& file, const CellInfo& cell,
 
 // ---- per-epoch ensemble tests from the stored statistics (epoch_tests.cpp) ----
 
-/// ANEES (block < 0) or a block NEES: navmc::ensemble_mean_test on the stored epoch means.
-EpochSeriesTest nees_series(const CellStats& st, int block, int n_states, double alpha);
+/// ANEES (block < 0, dof n_states) or the NEES of block `block` of the cell's layout (its
+/// nees_block_dof): navmc::ensemble_mean_test on the stored epoch means.
+EpochSeriesTest nees_series(const CellStats& st, const CellInfo& cell, int block, double alpha);
 /// Pooled NIS: navmc::ensemble_pooled_test on the stored epoch sums.
 EpochSeriesTest nis_series(const CellStats& st, double alpha);
 /// Pooled NIS over all epochs and runs (reported only) into a.pooled_nis*.
@@ -84,15 +81,17 @@ class AccuracyPass {
 
 class StateRatioPass {
  public:
-  StateRatioPass(int epochs, int n_states);
+  /// `width`: columns of the cell's state datasets (CellInfo::width).
+  StateRatioPass(int epochs, int n_states, int width);
   void add(const RunHistory& h, int epochs);
-  std::vector<double> sum_z2;  ///< [E][17] sum of (e/sigma)^2 over runs with all states finite
+  std::vector<double> sum_z2;  ///< [E][width] sum of (e/sigma)^2 over runs with all states finite
   std::vector<int> n_z2;       ///< [E] those runs
 
  private:
-  int n_;
+  int n_, w_;
 };
-std::vector<StateConsistency> state_checks(const CellStats& st, const StateRatioPass* pass, int n_states,
+/// Per-state checks of the cell's n_states states, named by its state vocabulary.
+std::vector<StateConsistency> state_checks(const CellStats& st, const StateRatioPass* pass, const CellInfo& cell,
                                            const std::vector<Checkpoint>& cps, double alpha);
 
 // ---- Li-Zhao credibility (credibility_check.cpp) ----

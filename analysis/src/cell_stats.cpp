@@ -55,13 +55,15 @@ CellStats completed_run_stats(const CampaignFile& file, const CellInfo& cell, co
         "{}: the statistics match neither the {} completed runs (stats/count has {} ok runs, expected {}) "
         "nor does the accumulator slot of the last completed run (the file is damaged)",
         where, done, named, ok));
-  const std::size_t rows = raw.size() / (2 * static_cast<std::size_t>(mc::kAccWidth));
-  if (rows == 0 || rows * 2 * mc::kAccWidth != raw.size())
-    throw AnalysisInputError(where + ": stats/accumulator is not [2, epochs, " +
-                             std::to_string(mc::kAccWidth) + "]");
-  const auto first = raw.begin() + static_cast<std::ptrdiff_t>(slot * rows * mc::kAccWidth);
+  // The columns follow the cell's recorded layout (mc::AccLayout of its widths).
+  const mc::AccLayout layout{cell.width, cell.block_width};
+  const auto width = static_cast<std::size_t>(layout.width());
+  const std::size_t rows = raw.size() / (2 * width);
+  if (rows == 0 || rows * 2 * width != raw.size())
+    throw AnalysisInputError(where + ": stats/accumulator is not [2, epochs, " + std::to_string(width) + "]");
+  const auto first = raw.begin() + static_cast<std::ptrdiff_t>(slot * rows * width);
   mc::EnsembleAccumulator acc;
-  acc.restore(std::vector<double>(first, first + static_cast<std::ptrdiff_t>(rows * mc::kAccWidth)), ok);
+  acc.restore(std::vector<double>(first, first + static_cast<std::ptrdiff_t>(rows * width)), ok, layout);
   if (std::llround(acc.at(0, mc::kAccCount)) != ok)
     throw AnalysisInputError(fmt::format("{}: the accumulator of run {} counts {} ok runs, the run table {}",
                                          where, done - 1, acc.at(0, mc::kAccCount), ok));

@@ -20,8 +20,8 @@ void MsePass::add(const RunHistory& h, int epochs) {
   const std::size_t nn = static_cast<std::size_t>(n_ * n_);
   for (int k = 0; k < epochs; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    const double* e = &h.error[kk * kNx];
-    const double* s = &h.sigma[kk * kNx];
+    const double* e = &h.error[kk * static_cast<std::size_t>(h.width)];
+    const double* s = &h.sigma[kk * static_cast<std::size_t>(h.width)];
     bool finite = true;
     for (int j = 0; j < n_; ++j) finite = finite && std::isfinite(e[j] / s[j]);
     if (!finite) continue;
@@ -64,7 +64,7 @@ GammaSums gamma_sums(const CampaignFile& file, const CellInfo& cell, int k0, con
     const int K = std::min(h.epochs, E);
     for (std::size_t k = 0; k < static_cast<std::size_t>(K); ++k) {
       if (!good[k]) continue;
-      const Eigen::Map<const Eigen::VectorXd> e(&h.error[k * kNx], n);
+      const Eigen::Map<const Eigen::VectorXd> e(&h.error[k * static_cast<std::size_t>(h.width)], n);
       if (!e.allFinite()) continue;
       const Eigen::VectorXd w = L[k].triangularView<Eigen::Lower>().solve(e);
       const double gamma = 10.0 * std::log10(h.nees[k] / w.squaredNorm());

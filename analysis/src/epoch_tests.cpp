@@ -2,15 +2,19 @@
 // means fed to the core's one implementation of the tests (navmc/run/ensemble_consistency.hpp).
 #include "cell_parts.hpp"
 
+#include "navmc/analysis/hard_tests.hpp"
+
 namespace navmc::analysis::detail {
 
-EpochSeriesTest nees_series(const CellStats& st, int block, int n_states, double alpha) {
+EpochSeriesTest nees_series(const CellStats& st, const CellInfo& cell, int block, double alpha) {
   std::vector<EpochMean> epochs(static_cast<std::size_t>(st.epochs()));
+  const auto bw = static_cast<std::size_t>(st.block_width);
   for (std::size_t k = 0; k < epochs.size(); ++k)
     epochs[k] = {st.time[k], st.count[k],
-                 block < 0 ? st.nees_mean[k]
-                           : st.nees_block_mean[k * kNeesBlocks + static_cast<std::size_t>(block)]};
-  return ensemble_mean_test(nees_test_name(block, n_states), nees_test_dof(block, n_states), epochs, alpha);
+                 block < 0 ? st.nees_mean[k] : st.nees_block_mean[k * bw + static_cast<std::size_t>(block)]};
+  if (block < 0) return ensemble_mean_test(nees_test_name(-1, cell.n_states), cell.n_states, epochs, alpha);
+  const int dof = static_cast<int>(cell.nees_block_dof.at(static_cast<std::size_t>(block)));
+  return ensemble_mean_test(block_nees_test_name(cell, block), dof, epochs, alpha);
 }
 
 EpochSeriesTest nis_series(const CellStats& st, double alpha) {

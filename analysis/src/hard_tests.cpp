@@ -33,8 +33,8 @@ HardTestPlan plan_hard_tests(const CellInfo& cell, const std::array<long long, 3
   HardTestPlan p;
   p.alpha_cell = alpha_cell;
   p.tests.push_back({HardTestKind::kAnees, -1});
-  for (int b = 0; b < kNeesBlocks; ++b)
-    if (b != kNeesClk || cell.n_states == state::kNx) p.tests.push_back({HardTestKind::kBlockNees, b});
+  // One block NEES per block of the cell's layout (the 15-state filters have no clock block).
+  for (int b = 0; b < static_cast<int>(cell.nees_blocks.size()); ++b) p.tests.push_back({HardTestKind::kBlockNees, b});
   const bool measurements = cell.coupling != "ins-only";
   if (measurements) p.tests.push_back({HardTestKind::kNis, 0});
   p.tests.push_back({HardTestKind::kVarianceRatio, 0});
@@ -57,10 +57,10 @@ HardTestPlan plan_hard_tests(const CellInfo& cell, const std::array<long long, 3
   return p;
 }
 
-std::string hard_test_name(const HardTestId& id, int n_states) {
+std::string hard_test_name(const HardTestId& id, const CellInfo& cell) {
   switch (id.kind) {
-    case HardTestKind::kAnees: return nees_test_name(-1, n_states);
-    case HardTestKind::kBlockNees: return nees_test_name(id.index, n_states);
+    case HardTestKind::kAnees: return nees_test_name(-1, cell.n_states);
+    case HardTestKind::kBlockNees: return block_nees_test_name(cell, id.index);
     case HardTestKind::kNis: return kNisTestName;
     case HardTestKind::kVarianceRatio: return "variance ratio";
     case HardTestKind::kMeanError: return "mean-error t-test";
@@ -70,9 +70,13 @@ std::string hard_test_name(const HardTestId& id, int n_states) {
   return "?";
 }
 
+std::string block_nees_test_name(const CellInfo& cell, int block) {
+  return "NEES " + cell.nees_blocks.at(static_cast<std::size_t>(block));
+}
+
 std::string hard_test_kinds_text() {
-  return "ANEES; block NEES (position, velocity, attitude, accel bias, gyro bias, and clock for 17 "
-         "states); pooled NIS (not INS-only); per-state variance ratio; mean-error t-test; Li-Zhao "
+  return "ANEES; block NEES per block of the cell's layout (position, velocity, attitude, accel bias, gyro "
+         "bias, clock for 17 states, and the optional blocks such as scale factors); pooled NIS (not INS-only); per-state variance ratio; mean-error t-test; Li-Zhao "
          "II/NCI (store = \"full\"); innovation whiteness per measurement kind (tight: pseudorange and "
          "rate; loose: fix components)";
 }
@@ -209,7 +213,7 @@ HardTestResult evaluate(const CellAnalysis& a, const HardTestId& id) {
     case HardTestKind::kWhiteness: r = whiteness_result(a, id.index); break;
   }
   r.id = id;
-  r.name = hard_test_name(id, a.info.n_states);
+  r.name = hard_test_name(id, a.info);
   return r;
 }
 

@@ -8,40 +8,47 @@
 namespace navmc::analysis::detail {
 namespace {
 
-bool is_bias_state(int j) { return j >= state::kBa && j < state::kClkBias; }
+// Biases and the optional blocks (scale factors, ...: constants the filter learns only through
+// motion) are the states whose sigma may stay near its initial value.
+bool is_bias_state(int j) { return (j >= state::kBa && j < state::kClkBias) || j >= state::kNx; }
 
 }  // namespace
 
-StateRatioPass::StateRatioPass(int epochs, int n_states)
-    : sum_z2(static_cast<std::size_t>(epochs) * kNx, 0.0), n_z2(static_cast<std::size_t>(epochs), 0), n_(n_states) {}
+StateRatioPass::StateRatioPass(int epochs, int n_states, int width)
+    : sum_z2(static_cast<std::size_t>(epochs) * static_cast<std::size_t>(width), 0.0),
+      n_z2(static_cast<std::size_t>(epochs), 0),
+      n_(n_states),
+      w_(width) {}
 
 void StateRatioPass::add(const RunHistory& h, int epochs) {
-  std::array<double, kNx> z2{};
+  std::array<double, kMaxRecordedStates> z2{};
+  const auto w = static_cast<std::size_t>(w_), hw = static_cast<std::size_t>(h.width);
   for (int k = 0; k < epochs; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     bool finite = true;
     for (int j = 0; j < n_; ++j) {
-      const double z = h.error[kk * kNx + static_cast<std::size_t>(j)] / h.sigma[kk * kNx + static_cast<std::size_t>(j)];
+      const double z = h.error[kk * hw + static_cast<std::size_t>(j)] / h.sigma[kk * hw + static_cast<std::size_t>(j)];
       finite = finite && std::isfinite(z);
       z2[static_cast<std::size_t>(j)] = z * z;
     }
     if (!finite) continue;  // a run enters an epoch's ratio with all its states or not at all
-    for (int j = 0; j < n_; ++j) sum_z2[kk * kNx + static_cast<std::size_t>(j)] += z2[static_cast<std::size_t>(j)];
+    for (int j = 0; j < n_; ++j) sum_z2[kk * w + static_cast<std::size_t>(j)] += z2[static_cast<std::size_t>(j)];
     ++n_z2[kk];
   }
 }
 
-std::vector<StateConsistency> state_checks(const CellStats& st, const StateRatioPass* pass, int n,
+std::vector<StateConsistency> state_checks(const CellStats& st, const StateRatioPass* pass, const CellInfo& cell,
                                            const std::vector<Checkpoint>& cps, double alpha) {
-  const int E = st.epochs();
+  const int E = st.epochs(), n = cell.n_states;
+  const auto kNx = static_cast<std::size_t>(st.width);
   const int n_checks = static_cast<int>(cps.size()) * n;
   const double alpha_state = n_checks > 0 ? alpha / n_checks : alpha;
   std::vector<StateConsistency> out;
   for (int j = 0; j < n; ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
     StateConsistency sc;
-    sc.name = kStateNames[jj];
-    sc.unit = kStateUnits[jj];
+    sc.name = cell.state_names.at(jj);
+    sc.unit = cell.state_units.at(jj);
     const double v0 = E ? st.variance_mean[jj] : kNaN;
     const double v1 = E ? st.variance_mean[static_cast<std::size_t>(E - 1) * kNx + jj] : kNaN;
     sc.sigma_reduction = std::sqrt(v1 / v0);

@@ -3,6 +3,7 @@
 
 #include "navmc/config/toml_table.hpp"
 #include "navmc/montecarlo/session_lock.hpp"
+#include "navmc/run/recorded_states.hpp"
 #include "navmc/run/single_run.hpp"
 
 #include <fmt/format.h>
@@ -54,7 +55,7 @@ CellSummary summarize(const Cell& cell, std::uint32_t runs, const EnsembleAccumu
                       const CellTally& tally) {
   CellSummary s;
   s.name = cell.name;
-  s.n_states = cell.scenario.coupling == Coupling::kTight ? 17 : 15;
+  s.n_states = recorded_layout(cell.scenario).size();
   s.runs = runs;
   s.tally = tally;
   s.final_time = tally.ok ? tally.final_time : std::numeric_limits<double>::quiet_NaN();
@@ -62,7 +63,7 @@ CellSummary summarize(const Cell& cell, std::uint32_t runs, const EnsembleAccumu
   if (acc.epochs() > 0) {
     const int k = acc.epochs() - 1;
     s.final_count = static_cast<std::int64_t>(acc.at(k, kAccCount));
-    s.final_anees = acc.at(k, kAccNeesMean) / s.n_states;
+    s.final_anees = acc.at(k, acc.layout().nees_mean()) / s.n_states;
   }
   return s;
 }

@@ -152,8 +152,8 @@ std::vector<unsigned char> history_rows(const char* name, const RunResult& run, 
   if (s == ds::kNees) return rows_of<double>(n, 1, [&](hsize_t k, hsize_t) { return at(k).nees; });
   if (s == ds::kNis) return rows_of<double>(n, 1, [&](hsize_t k, hsize_t) { return at(k).nis; });
   if (s == ds::kNeesBlock) {
-    check_width(name, kNeesBlocks, w);
-    return rows_of<double>(n, w, [&](hsize_t k, hsize_t j) { return at(k).block_nees[j]; });
+    if (n) check_width(name, static_cast<hsize_t>(at(0).block_nees.size()), w);
+    return rows_of<double>(n, w, [&](hsize_t k, hsize_t j) { return at(k).block_nees(static_cast<Eigen::Index>(j)); });
   }
   if (s == ds::kNisDof) return rows_of<std::int16_t>(n, 1, [&](hsize_t k, hsize_t) { return at(k).nis_dof; });
   if (s == ds::kNSatellites)

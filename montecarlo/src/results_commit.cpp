@@ -48,7 +48,7 @@ void ResultsWriter::Impl::write_staged() {
 void ResultsWriter::Impl::write_slot(std::uint64_t ordinal, std::uint32_t run, const EnsembleAccumulator& acc) {
   const hsize_t slot = ordinal % 2;
   const hsize_t rows = static_cast<hsize_t>(acc.epochs());
-  h5::write(d(ds::kAccumulator), {slot, 0, 0}, {1, rows, kAccWidth}, acc.raw().data());
+  h5::write(d(ds::kAccumulator), {slot, 0, 0}, {1, rows, static_cast<hsize_t>(acc.width())}, acc.raw().data());
   const auto last = static_cast<std::int64_t>(run);
   h5::write(d(ds::kAccumulatorLastRun), {slot}, {1}, &last);
 }

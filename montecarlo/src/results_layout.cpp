@@ -4,6 +4,7 @@
 #include "navmc/montecarlo/build_identity.hpp"
 #include "navmc/montecarlo/lincov_output.hpp"
 #include "navmc/montecarlo/matched_model.hpp"
+#include "navmc/run/recorded_states.hpp"
 #include "navmc/units.hpp"
 #include "results_writer_impl.hpp"
 
@@ -41,8 +42,8 @@ using schema::Shape;
 
 // Chunks: one run per chunk along the run axis (a run is written, and usually read, whole);
 // ~32-70 KiB per chunk, under the 1 MiB default chunk cache.
-std::vector<hsize_t> chunk_of(const DatasetDef& d, hsize_t runs) {
-  const hsize_t w = static_cast<hsize_t>(d.width);
+std::vector<hsize_t> chunk_of(const DatasetDef& d, const schema::CellExtent& e) {
+  const hsize_t runs = e.runs, w = schema::width_of(d, e);
   const hsize_t epochs_per_chunk = w > 8 ? 256u : 1024u;
   switch (d.shape) {
     case Shape::kRun: return {std::min<hsize_t>(runs, 4096)};
@@ -68,21 +69,44 @@ bool compressed(Shape s) {
          s == Shape::kInnovations || s == Shape::kEpochW || s == Shape::kShowcase;
 }
 
-void write_dataset_attrs(const h5::Id& ds_id, const DatasetDef& d) {
+// The extent of a new cell (no epochs yet) recording `layout`.
+schema::CellExtent new_cell_extent(hsize_t runs, hsize_t showcase_runs, const state::Layout& layout) {
+  schema::CellExtent e{runs, 0, showcase_runs};
+  e.states = static_cast<hsize_t>(recorded_width(layout.size()));
+  e.blocks = static_cast<hsize_t>(recorded_block_width(static_cast<int>(layout.blocks().size())));
+  return e;
+}
+
+// Component names of the state and block datasets: the base vocabulary (17 states, 6 blocks,
+// as every 1.0-1.2 file) unless the layout records more.
+std::vector<std::string> state_components(const state::Layout& l) {
+  return l.size() > state::kNx ? l.state_names() : schema::state_names();
+}
+std::vector<std::string> state_component_units(const state::Layout& l) {
+  return l.size() > state::kNx ? l.state_units() : schema::state_units();
+}
+std::vector<std::string> block_components(const state::Layout& l) {
+  return static_cast<int>(l.blocks().size()) > kNeesBlocks ? l.block_names() : schema::nees_block_names();
+}
+
+void write_dataset_attrs(const h5::Id& ds_id, const DatasetDef& d, const state::Layout& layout) {
   if (d.units[0]) h5::write_attr(ds_id, dsattr::kUnits, d.units);
   h5::write_attr(ds_id, dsattr::kDescription, d.description);
   const std::string name = d.name;
   if (name == ds::kError || name == ds::kSigma || name == ds::kCovariance || name.find("stats/error") == 0 ||
       name == ds::kVarianceMean) {
     h5::write_attr(ds_id, dsattr::kFrame, schema::kStateFrameText);
-    h5::write_attr(ds_id, dsattr::kComponents, schema::state_names());
-    h5::write_attr(ds_id, dsattr::kComponentUnits, schema::state_units());
+    h5::write_attr(ds_id, dsattr::kComponents, state_components(layout));
+    h5::write_attr(ds_id, dsattr::kComponentUnits, state_component_units(layout));
   } else if (name == ds::kAttErrorNedDeg) {
     h5::write_attr(ds_id, dsattr::kFrame, "local-level NED at the true position (small angles about north, east, down)");
   } else if (name.find("ned") != std::string::npos || name == ds::kAttErrorRpyDeg) {
     h5::write_attr(ds_id, dsattr::kFrame, "local-level NED at the true position (attitude: Euler z-y-x w.r.t. NED)");
   }
-  if (name == ds::kAccumulator) h5::write_attr(ds_id, dsattr::kColumns, accumulator_column_names());
+  if (name == ds::kAccumulator) {
+    const AccLayout acc = AccLayout::of(layout.size(), static_cast<int>(layout.blocks().size()));
+    h5::write_attr(ds_id, dsattr::kColumns, accumulator_column_names(acc, block_components(layout)));
+  }
   if (d.shape == Shape::kShowcase) {
     h5::write_attr(ds_id, dsattr::kComponents, schema::nav_component_names());
     h5::write_attr(ds_id, dsattr::kComponentUnits, schema::nav_component_units());
@@ -100,19 +124,20 @@ void write_dataset_attrs(const h5::Id& ds_id, const DatasetDef& d) {
     }
   }
   if (name == ds::kNeesBlock || name == ds::kNeesBlockMean)
-    h5::write_attr(ds_id, dsattr::kBlocks, schema::nees_block_names());
+    h5::write_attr(ds_id, dsattr::kBlocks, block_components(layout));
 }
 
-void create_cell_dataset(const h5::Id& group, const DatasetDef& d, hsize_t runs, hsize_t showcase_runs,
-                         int deflate) {
+void create_cell_dataset(const h5::Id& group, const DatasetDef& d, const state::Layout& layout, hsize_t runs,
+                         hsize_t showcase_runs, int deflate) {
   h5::DatasetSpec spec;
-  spec.dims = schema::shape_of(d, {runs, 0, showcase_runs});
+  const schema::CellExtent extent = new_cell_extent(runs, showcase_runs, layout);
+  spec.dims = schema::shape_of(d, extent);
   if (schema::has_epoch_axis(d.shape) || d.shape == Shape::kInnovations) {
     spec.max_dims = spec.dims;
     spec.max_dims[static_cast<std::size_t>(d.shape == Shape::kInnovations ? 0 : schema::epoch_axis(d.shape))] =
         h5::kUnlimited;
   }
-  spec.chunk = chunk_of(d, runs);
+  spec.chunk = chunk_of(d, extent);
   spec.deflate = compressed(d.shape) ? deflate : 0;
   h5::Id custom;
   if (d.element == Element::kReason) {
@@ -127,7 +152,7 @@ void create_cell_dataset(const h5::Id& group, const DatasetDef& d, hsize_t runs,
     else if (d.fill == Fill::kMinus1) spec.fill = std::int64_t{-1};
   }
   const h5::Id ds_id = h5::create_dataset(group, d.name, spec);
-  write_dataset_attrs(ds_id, d);
+  write_dataset_attrs(ds_id, d, layout);
 }
 
 std::string describe_trajectory(const Scenario& s) {
@@ -209,8 +234,7 @@ void write_cell_attrs(const h5::Id& g, const Campaign& c, const Cell& cell) {
   write_factor_attrs(g, c, cell);
   schema::put(g, a::kRuns, static_cast<std::int64_t>(c.runs));
   // Effective settings of the cell (whether or not a factor set them).
-  const state::Layout layout =
-      s.coupling == Coupling::kTight ? state::Layout::tightly_coupled() : state::Layout::inertial();
+  const state::Layout layout = recorded_layout(s);
   schema::put(g, a::kNStates, static_cast<std::int64_t>(layout.size()));
   schema::put(g, a::kCoupling, to_string(s.coupling));
   schema::put(g, a::kImuGrade, s.imu_grade);
@@ -324,8 +348,9 @@ void ResultsWriter::Impl::create_layout(const SessionInfo& session) {
     const h5::Id g = h5::create_group(cells, schema::cell_group_name(cell_spec.index));
     write_cell_attrs(g, c, cell_spec);
     const h5::Id stats = h5::create_group(g, schema::kStatsGroup);
+    const state::Layout layout = recorded_layout(cell_spec.scenario);
     for (const DatasetDef& d : schema::cell_datasets())
-      if (stored_in(d, cell_spec)) create_cell_dataset(g, d, c.runs, showcase_runs(), deflate);
+      if (stored_in(d, cell_spec)) create_cell_dataset(g, d, layout, c.runs, showcase_runs(), deflate);
     if (c.output.lincov) write_cell_lincov(g, cell_spec.scenario);
   }
 }

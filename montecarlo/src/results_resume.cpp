@@ -88,14 +88,21 @@ EnsembleAccumulator restore_accumulator(const ResultsWriter::Impl& w, int cell, 
                                          "completed runs (slot {} holds run {}, expected {})",
                                          w.path, cell, slot, last[slot], last_run));
   const h5::Id& acc_ds = w.d(ds::kAccumulator);
-  const hsize_t rows = h5::dims(acc_ds)[1];
-  std::vector<double> raw(rows * kAccWidth);
-  h5::read(acc_ds, {slot, 0, 0}, {1, rows, kAccWidth}, raw.data());
+  // The column layout follows the cell's recorded states (the widths of its statistics).
+  const AccLayout layout{static_cast<int>(h5::dims(w.d(ds::kErrorMean))[1]),
+                         static_cast<int>(h5::dims(w.d(ds::kNeesBlockMean))[1])};
+  const hsize_t rows = h5::dims(acc_ds)[1], width = static_cast<hsize_t>(layout.width());
+  if (h5::dims(acc_ds)[2] != width)
+    throw std::runtime_error(fmt::format("{}: cell {}: statistics accumulator has {} columns; the cell's {} states "
+                                         "and {} NEES blocks need {}",
+                                         w.path, cell, h5::dims(acc_ds)[2], layout.nx, layout.nb, width));
+  std::vector<double> raw(rows * width);
+  h5::read(acc_ds, {slot, 0, 0}, {1, rows, width}, raw.data());
   std::size_t used = rows;
-  while (used > 0 && raw[(used - 1) * kAccWidth + kAccCount] == 0.0) --used;
-  raw.resize(used * kAccWidth);
+  while (used > 0 && raw[(used - 1) * width + kAccCount] == 0.0) --used;
+  raw.resize(used * width);
   EnsembleAccumulator acc;
-  acc.restore(std::move(raw), ok_runs);
+  acc.restore(std::move(raw), ok_runs, layout);
   return acc;
 }
 
@@ -160,8 +167,8 @@ CellResumeState restore_cell(ResultsWriter::Impl& w, const Cell& cell) {
     // ... and keep only its last epoch row (all the final summary needs), so resuming a
     // campaign of many long cells does not hold every accumulator in memory.
     if (st.accumulator.epochs() > 1) {
-      std::vector<double> row(st.accumulator.raw().end() - kAccWidth, st.accumulator.raw().end());
-      st.accumulator.restore(std::move(row), st.accumulator.runs());
+      std::vector<double> row(st.accumulator.raw().end() - st.accumulator.width(), st.accumulator.raw().end());
+      st.accumulator.restore(std::move(row), st.accumulator.runs(), st.accumulator.layout());
     }
   }
   return st;

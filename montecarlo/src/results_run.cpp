@@ -20,8 +20,6 @@ namespace {
 namespace ds = schema::ds;
 using schema::DatasetDef;
 using schema::Shape;
-constexpr hsize_t kNx = state::kNx;
-constexpr hsize_t kBlocks = kNeesBlocks;
 constexpr hsize_t kNed = kNedComponents;
 
 // write_innovations hands InnovationRecord rows to HDF5 in the stored form (schema's offsets).
@@ -260,7 +258,15 @@ void ResultsWriter::Impl::commit(std::uint32_t r, const RunResult& run, const En
 void ResultsWriter::Impl::write_stats(const EnsembleAccumulator& acc) {
   commit_pending(acc);
   const hsize_t E = epochs;
-  const NamedStatistics st = named_statistics(acc, static_cast<std::size_t>(E));
+  // Widths of the cell's datasets (its recorded layout). An accumulator that saw no records may
+  // still have the base layout: its statistics are all NaN, at the cell's widths.
+  const hsize_t kNx = h5::dims(d(ds::kErrorMean))[1], kBlocks = h5::dims(d(ds::kNeesBlockMean))[1];
+  const AccLayout cell_layout{static_cast<int>(kNx), static_cast<int>(kBlocks)};
+  if (!(acc.layout() == cell_layout) && acc.epochs() > 0)
+    throw std::logic_error(fmt::format("results writer: cell {}: accumulator of {} states, {} blocks for datasets of "
+                                       "{}, {}", cell, acc.layout().nx, acc.layout().nb, kNx, kBlocks));
+  const NamedStatistics st = named_statistics(acc.layout() == cell_layout ? acc : EnsembleAccumulator(cell_layout),
+                                              static_cast<std::size_t>(E));
   h5::write(d(ds::kCount), {0}, {E}, st.count.data());
   h5::write(d(ds::kErrorMean), {0, 0}, {E, kNx}, st.error_mean.data());
   h5::write(d(ds::kErrorRms), {0, 0}, {E, kNx}, st.error_rms.data());

@@ -12,7 +12,6 @@ namespace navmc::mc {
 namespace {
 
 namespace ds = schema::ds;
-constexpr hsize_t kNx = state::kNx;
 
 template <typename T>
 T read_one(const h5::Id& d, std::uint32_t r) {
@@ -110,15 +109,20 @@ void RunReader::read_records(std::uint32_t r, RunResult& run) const {
   if (n > times_.size())
     throw std::runtime_error(fmt::format("{}: cell {}: run {} has {} records, the cell {} epochs", path_, cell_, r,
                                          n, times_.size()));
-  constexpr hsize_t B = kNeesBlocks;
-  std::vector<double> err(n * kNx), sig(n * kNx), nees(n), blk(n * B), nis(n);
+  // Widths from the file: the cell's recorded layout (at least 17 states and 6 blocks).
+  const hsize_t W = h5::dims(d(ds::kError))[2], B = h5::dims(d(ds::kNeesBlock))[2];
+  if (W > static_cast<hsize_t>(kMaxRecordedStates) || B > static_cast<hsize_t>(kMaxRecordedBlocks))
+    throw std::runtime_error(fmt::format("{}: cell {}: {} recorded states in {} blocks; this build records at "
+                                         "most {} in {}",
+                                         path_, cell_, W, B, kMaxRecordedStates, kMaxRecordedBlocks));
+  std::vector<double> err(n * W), sig(n * W), nees(n), blk(n * B), nis(n);
   std::vector<double> pos(n * 3), vel(n * 3), att(n * 3);
   // att_error_ned_deg: format 1.3 (absent from shards of older builds: NaN)
   std::vector<double> att_ned(n * 3, std::numeric_limits<double>::quiet_NaN());
   std::vector<std::int16_t> dof(n), nsat(n), nrej(n);
   std::vector<std::uint32_t> ev(n);
-  h5::read(d(ds::kError), {r, 0, 0}, {1, n, kNx}, err.data());
-  h5::read(d(ds::kSigma), {r, 0, 0}, {1, n, kNx}, sig.data());
+  h5::read(d(ds::kError), {r, 0, 0}, {1, n, W}, err.data());
+  h5::read(d(ds::kSigma), {r, 0, 0}, {1, n, W}, sig.data());
   h5::read(d(ds::kNees), {r, 0}, {1, n}, nees.data());
   h5::read(d(ds::kNeesBlock), {r, 0, 0}, {1, n, B}, blk.data());
   h5::read(d(ds::kNis), {r, 0}, {1, n}, nis.data());
@@ -134,12 +138,15 @@ void RunReader::read_records(std::uint32_t r, RunResult& run) const {
   for (hsize_t k = 0; k < n; ++k) {
     EpochRecord& e = run.records[k];
     e.t = times_[k];
-    for (hsize_t j = 0; j < kNx; ++j) {
-      e.error(static_cast<int>(j)) = err[k * kNx + j];
-      e.sigma(static_cast<int>(j)) = sig[k * kNx + j];
+    e.error.resize(static_cast<Eigen::Index>(W));
+    e.sigma.resize(static_cast<Eigen::Index>(W));
+    for (hsize_t j = 0; j < W; ++j) {
+      e.error(static_cast<int>(j)) = err[k * W + j];
+      e.sigma(static_cast<int>(j)) = sig[k * W + j];
     }
     e.nees = nees[k];
-    for (hsize_t j = 0; j < B; ++j) e.block_nees[j] = blk[k * B + j];
+    e.block_nees.resize(static_cast<Eigen::Index>(B));
+    for (hsize_t j = 0; j < B; ++j) e.block_nees(static_cast<Eigen::Index>(j)) = blk[k * B + j];
     e.nis = nis[k];
     e.nis_dof = dof[k];
     e.n_satellites = nsat[k];
@@ -153,13 +160,13 @@ void RunReader::read_records(std::uint32_t r, RunResult& run) const {
     }
   }
   if (has(ds::kCovariance)) {
-    std::vector<double> P(n * kNx * kNx);
-    h5::read(d(ds::kCovariance), {r, 0, 0, 0}, {1, n, kNx, kNx}, P.data());
-    run.covariances.resize(n);
+    std::vector<double> P(n * W * W);
+    h5::read(d(ds::kCovariance), {r, 0, 0, 0}, {1, n, W, W}, P.data());
+    run.covariances.assign(n, RecordCov(static_cast<Eigen::Index>(W), static_cast<Eigen::Index>(W)));
     for (hsize_t k = 0; k < n; ++k)
-      for (hsize_t i = 0; i < kNx; ++i)
-        for (hsize_t j = 0; j < kNx; ++j)
-          run.covariances[k](static_cast<int>(i), static_cast<int>(j)) = P[(k * kNx + i) * kNx + j];
+      for (hsize_t i = 0; i < W; ++i)
+        for (hsize_t j = 0; j < W; ++j)
+          run.covariances[k](static_cast<int>(i), static_cast<int>(j)) = P[(k * W + i) * W + j];
   }
   if (has(ds::kInnovations)) read_innovations(r, run);
   if (r < showcase_runs_) {

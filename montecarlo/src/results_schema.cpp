@@ -16,7 +16,8 @@
 namespace navmc::mc::schema {
 namespace {
 
-constexpr int kNx = state::kNx;
+constexpr int kNx = kStatesWidth;
+constexpr int kCellBlocks = kBlocksWidth;
 
 template <std::size_t N>
 std::vector<std::string> strings(const std::array<const char*, N>& a) {
@@ -117,7 +118,7 @@ const std::vector<DatasetDef>& cell_datasets() {
       {ds::kSigma, Shape::kRunEpochW, kNx, Element::kF64, Fill::kNaN, "see state_units", "filter standard deviation sqrt(diag P)", Presence::kFullStore, 0},
       {ds::kCovariance, Shape::kRunEpochCov, kNx, Element::kF64, Fill::kNaN, "products of state_units", "full filter covariance P (row-major, NaN rows/cols 15-16 for 15 states)", Presence::kFullCovariance, 0},
       {ds::kNees, Shape::kRunEpoch, 0, Element::kF64, Fill::kNaN, "", "e^T P^-1 e over the filter's n_states", Presence::kFullStore, 0},
-      {ds::kNeesBlock, Shape::kRunEpochW, kNeesBlocks, Element::kF64, Fill::kNaN, "", "NEES of each block (nees_blocks), NaN clock for 15 states", Presence::kFullStore, 0},
+      {ds::kNeesBlock, Shape::kRunEpochW, kCellBlocks, Element::kF64, Fill::kNaN, "", "NEES of each block (nees_blocks), NaN clock for 15 states", Presence::kFullStore, 0},
       {ds::kNis, Shape::kRunEpoch, 0, Element::kF64, Fill::kNaN, "", "sum of accepted normalised innovations squared", Presence::kFullStore, 0},
       {ds::kNisDof, Shape::kRunEpoch, 0, Element::kI16, Fill::kMinus1, "", "accepted scalar measurements (NIS degrees of freedom)", Presence::kFullStore, 0},
       {ds::kNSatellites, Shape::kRunEpoch, 0, Element::kI16, Fill::kMinus1, "", "satellites delivered by the receiver", Presence::kFullStore, 0},
@@ -134,7 +135,7 @@ const std::vector<DatasetDef>& cell_datasets() {
       {ds::kTruthStates, Shape::kShowcase, kNavComponents, Element::kF64, Fill::kNaN, "see component_units", "true navigation state of the first K runs in human units (components)", Presence::kShowcase, 1},
       {ds::kEstimateStates, Shape::kShowcase, kNavComponents, Element::kF64, Fill::kNaN, "see component_units", "filter estimate of the same, same components (clock NaN for 15-state filters)", Presence::kShowcase, 1},
       // statistics
-      {ds::kAccumulator, Shape::kSlots, kAccWidth, Element::kF64, Fill::kZero, "see columns", "Welford accumulator, two alternating slots [slot, epoch, column]", Presence::kAlways, 0},
+      {ds::kAccumulator, Shape::kSlots, kAccumulatorWidth, Element::kF64, Fill::kZero, "see columns", "Welford accumulator, two alternating slots [slot, epoch, column]", Presence::kAlways, 0},
       {ds::kAccumulatorLastRun, Shape::kSlotIndex, 0, Element::kI64, Fill::kMinus1, "", "run index of the last run folded into each slot", Presence::kAlways, 0},
       {ds::kCount, Shape::kEpoch, 0, Element::kI64, Fill::kZero, "", "ok runs that reached the epoch", Presence::kAlways, 0},
       {ds::kErrorMean, Shape::kEpochW, kNx, Element::kF64, Fill::kNaN, "see state_units", "mean estimation error over ok runs", Presence::kAlways, 0},
@@ -142,7 +143,7 @@ const std::vector<DatasetDef>& cell_datasets() {
       {ds::kErrorStd, Shape::kEpochW, kNx, Element::kF64, Fill::kNaN, "see state_units", "sample standard deviation (n-1) of the error", Presence::kAlways, 0},
       {ds::kVarianceMean, Shape::kEpochW, kNx, Element::kF64, Fill::kNaN, "squares of state_units", "mean filter variance (diag P)", Presence::kAlways, 0},
       {ds::kNeesMean, Shape::kEpoch, 0, Element::kF64, Fill::kNaN, "", "average NEES (ANEES, not divided by n_states)", Presence::kAlways, 0},
-      {ds::kNeesBlockMean, Shape::kEpochW, kNeesBlocks, Element::kF64, Fill::kNaN, "", "average block NEES (nees_blocks)", Presence::kAlways, 0},
+      {ds::kNeesBlockMean, Shape::kEpochW, kCellBlocks, Element::kF64, Fill::kNaN, "", "average block NEES (nees_blocks)", Presence::kAlways, 0},
       {ds::kNisMean, Shape::kEpoch, 0, Element::kF64, Fill::kNaN, "", "average NIS over ok runs", Presence::kAlways, 0},
       {ds::kNisSum, Shape::kEpoch, 0, Element::kF64, Fill::kZero, "", "sum of NIS over ok runs", Presence::kAlways, 0},
       {ds::kNisDofSum, Shape::kEpoch, 0, Element::kI64, Fill::kZero, "", "sum of NIS degrees of freedom over ok runs", Presence::kAlways, 0},
@@ -167,8 +168,18 @@ bool has_epoch_axis(Shape s) {
 
 int epoch_axis(Shape s) { return (s == Shape::kEpoch || s == Shape::kEpochW) ? 0 : 1; }
 
+hsize_t width_of(const DatasetDef& d, const CellExtent& e) {
+  switch (d.width) {
+    case kStatesWidth: return e.states;
+    case kBlocksWidth: return e.blocks;
+    case kAccumulatorWidth:
+      return static_cast<hsize_t>(AccLayout{static_cast<int>(e.states), static_cast<int>(e.blocks)}.width());
+    default: return static_cast<hsize_t>(d.width);
+  }
+}
+
 std::vector<hsize_t> shape_of(const DatasetDef& d, const CellExtent& e) {
-  const hsize_t R = e.runs, E = e.epochs, K = e.showcase_runs, w = static_cast<hsize_t>(d.width);
+  const hsize_t R = e.runs, E = e.epochs, K = e.showcase_runs, w = width_of(d, e);
   const hsize_t kinds = kWhitenessKinds, lags = kWhitenessLags;
   switch (d.shape) {
     case Shape::kRun: return {R};
@@ -187,8 +198,8 @@ std::vector<hsize_t> shape_of(const DatasetDef& d, const CellExtent& e) {
   return {};
 }
 
-std::string axes_of(const DatasetDef& d) {
-  const std::string w = std::to_string(d.width);
+std::string axes_of(const DatasetDef& d, const CellExtent& e) {
+  const std::string w = std::to_string(width_of(d, e));
   const std::string kinds = std::to_string(kWhitenessKinds), lags = std::to_string(kWhitenessLags);
   switch (d.shape) {
     case Shape::kRun: return "[runs]";
@@ -229,7 +240,7 @@ void check_shape(const DatasetDef& d, const std::vector<hsize_t>& found, const C
   if (d.shape == Shape::kInnovations && found.size() == 1) want = found;
   if (found != want)
     throw FormatError(fmt::format("{}: dataset `{}` has shape {}; expected {} {}", where, d.name,
-                                  shape_text(found), shape_text(want), axes_of(d)));
+                                  shape_text(found), shape_text(want), axes_of(d, e)));
 }
 
 h5::Id open_checked(const h5::Id& cell_group, const DatasetDef& d, const CellExtent& e,

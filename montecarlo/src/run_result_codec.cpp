@@ -13,11 +13,12 @@ namespace {
 // A field added to RunResult or EpochRecord must be added here too, or it would silently not
 // cross ranks: the sizes pin the layouts this codec was written for (x86-64 / LP64).
 static_assert(sizeof(SatelliteInnovation) == 16, "SatelliteInnovation changed: update run_result_codec.cpp");
-static_assert(sizeof(EpochRecord) == 760, "EpochRecord changed: update run_result_codec.cpp and its round-trip test");
+static_assert(sizeof(EpochRecord) == 1120, "EpochRecord changed: update run_result_codec.cpp and its round-trip test");
 static_assert(sizeof(RunResult) == 720, "RunResult changed: update run_result_codec.cpp and its round-trip test");
 
-// "NVRR" + layout version 1.
-constexpr std::uint32_t kTag = 0x5252564eu + 1u;
+// "NVRR" + layout version 2 (2: state vectors, block NEES and covariances sized by the run's
+// recorded layout).
+constexpr std::uint32_t kTag = 0x5252564eu + 2u;
 
 class Writer {
  public:
@@ -69,6 +70,21 @@ class Reader {
     std::memcpy(m.data(), take(sizeof(typename M::Scalar) * static_cast<std::size_t>(m.size())),
                 sizeof(typename M::Scalar) * static_cast<std::size_t>(m.size()));
   }
+  /// A dynamic-size vector or matrix (RecordVec, BlockNeesVec, RecordCov): resized to the stored
+  /// rows x cols, which must fit its compile-time bound and the message.
+  template <class M>
+  void get_sized(M& m) {
+    const auto rows = get<std::int64_t>(), cols = get<std::int64_t>();
+    const bool fits = rows >= 0 && cols >= 0 && (M::MaxRowsAtCompileTime < 0 || rows <= M::MaxRowsAtCompileTime) &&
+                      (M::MaxColsAtCompileTime < 0 || cols <= M::MaxColsAtCompileTime) &&
+                      (M::ColsAtCompileTime < 0 || cols == M::ColsAtCompileTime);
+    if (!fits || static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(cols) >
+                     (in_.size() - pos_) / sizeof(typename M::Scalar))
+      throw std::runtime_error(fmt::format("RunResult message: a {}x{} matrix that does not fit", rows, cols));
+    m.resize(rows, cols);
+    std::memcpy(m.data(), take(sizeof(typename M::Scalar) * static_cast<std::size_t>(m.size())),
+                sizeof(typename M::Scalar) * static_cast<std::size_t>(m.size()));
+  }
   /// A count of elements each at least `min_bytes` long (refuses counts the message cannot hold).
   std::size_t get_count(std::size_t min_bytes) {
     const auto n = get<std::uint64_t>();
@@ -95,7 +111,7 @@ void put_record(Writer& w, const EpochRecord& r) {
   w.put_matrix(r.sigma);
   w.put(r.nees);
   w.put(r.nees_dof);
-  w.put(r.block_nees);
+  w.put_matrix(r.block_nees);
   w.put(r.nis);
   w.put(r.nis_dof);
   w.put(r.n_satellites);
@@ -118,11 +134,11 @@ void put_record(Writer& w, const EpochRecord& r) {
 
 void get_record(Reader& in, EpochRecord& r) {
   in.get(r.t);
-  in.get_matrix(r.error);
-  in.get_matrix(r.sigma);
+  in.get_sized(r.error);
+  in.get_sized(r.sigma);
   in.get(r.nees);
   in.get(r.nees_dof);
-  in.get(r.block_nees);
+  in.get_sized(r.block_nees);
   in.get(r.nis);
   in.get(r.nis_dof);
   in.get(r.n_satellites);
@@ -158,7 +174,7 @@ void encode_run_result(const RunResult& run, std::string& out) {
   w.put(static_cast<std::uint64_t>(run.records.size()));
   for (const EpochRecord& r : run.records) put_record(w, r);
   w.put(static_cast<std::uint64_t>(run.covariances.size()));
-  for (const state::StateCov& p : run.covariances) w.put_matrix(p);
+  for (const RecordCov& p : run.covariances) w.put_matrix(p);
   w.put(run.gps_epochs);
   w.put(run.updates);
   w.put(run.measurements);
@@ -200,8 +216,8 @@ RunResult decode_run_result(std::string_view bytes) {
   run.n_states = in.get<std::int32_t>();
   run.records.resize(in.get_count(sizeof(double) * 8));
   for (EpochRecord& r : run.records) get_record(in, r);
-  run.covariances.resize(in.get_count(sizeof(double) * state::kNx));
-  for (state::StateCov& p : run.covariances) in.get_matrix(p);
+  run.covariances.resize(in.get_count(2 * sizeof(std::int64_t)));
+  for (RecordCov& p : run.covariances) in.get_sized(p);
   in.get(run.gps_epochs);
   in.get(run.updates);
   in.get(run.measurements);

@@ -1,4 +1,4 @@
-target_sources(navmc_core PRIVATE scenario.cpp scenario_toml.cpp filter_toml.cpp single_run.cpp run_summary.cpp ensemble_consistency.cpp innovation_whiteness.cpp)
+target_sources(navmc_core PRIVATE scenario.cpp scenario_toml.cpp filter_toml.cpp single_run.cpp recorded_states.cpp run_summary.cpp ensemble_consistency.cpp innovation_whiteness.cpp)
 
 # The built-in scenario is a shipped TOML file embedded at configure time (default_scenario()).
 set(NAVMC_BUILTIN_SCENARIO_FILE "${CMAKE_CURRENT_SOURCE_DIR}/../../montecarlo/scenarios/builtin.toml")

@@ -10,6 +10,7 @@
 #include "navmc/gnss/lsq_solution.hpp"
 #include "navmc/imu/imu_simulator.hpp"
 #include "navmc/random/philox_stream.hpp"
+#include "navmc/run/recorded_states.hpp"
 #include "navmc/trajectory/profile_import.hpp"
 #include "navmc/units.hpp"
 
@@ -74,8 +75,9 @@ using state::StateCov;
 using state::StateVec;
 
 // One of the four navigators behind a common face, so the run loop is written once. The
-// augmented filter (optional states) is recorded by its 17 base states: their marginal P is
-// what the record's NEES uses, so the statistics stay chi-square(17) for a consistent filter.
+// augmented filter is recorded by every state of its layout (recorded_layout()); its nuisance
+// range-error states are marginalised out (P of the recorded states only), so the record's
+// NEES stays chi-square(layout size) for a consistent filter.
 class Navigator {
  public:
   using Impl = std::variant<filter::TightlyCoupledEkf, filter::LooselyCoupledEkf,
@@ -106,12 +108,8 @@ class Navigator {
     }
     return Impl(std::in_place_type<filter::TightlyCoupledEkf>, s.filter, earth, nav0, b0, clock0, P0);
   }
-  int n_states() const {
-    return std::holds_alternative<filter::LooselyCoupledEkf>(impl_) ||
-                   std::holds_alternative<filter::InsOnlyNavigator>(impl_)
-               ? 15
-               : 17;
-  }
+  // The augmented filter, or nullptr.
+  const filter::AugmentedTcEkf* augmented() const { return std::get_if<filter::AugmentedTcEkf>(&impl_); }
   void propagate(const ImuIncrement& imu) {
     std::visit([&](auto& f) { f.propagate(imu); }, impl_);
   }
@@ -245,38 +243,65 @@ NavComponents nav_components(const EarthModel& earth, const NavState& x, const I
   return c;
 }
 
+// Block NEES of every layout block into r.block_nees (NaN for the base blocks a 15-state
+// filter lacks); `n` recorded states.
+template <class Vec, class Mat>
+void fill_block_nees(const state::Layout& layout, const Vec& e, const Mat& P, int n, EpochRecord& r) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.block_nees.setConstant(recorded_block_width(static_cast<int>(layout.blocks().size())), nan);
+  int i = 0;
+  for (const state::LayoutBlock& b : layout.blocks())
+    r.block_nees(i++) = b.offset + b.size <= n ? filter::block_nees(e, P, b.offset, b.size).value_or(nan) : nan;
+}
+
 // One record of the state after the epoch's update (an empty `upd` between GPS epochs: no NIS, no
 // innovations); `ns` and `events` are the last GPS epoch's. False (and `res` marked diverged) when
-// the error or P is not finite or P not positive definite.
-bool append_record(const Navigator& nav, const EarthModel& earth, const NavState& x, const InertialBiases& b_true,
-                   const ClockState& c_true, const filter::UpdateResult& upd, int ns, std::uint32_t events,
-                   bool full_covariance, RunResult& res) {
+// the error or P is not finite or P not positive definite. The 17/15-state filters take the
+// fixed-size path; the augmented one records its whole layout.
+bool append_record(const Navigator& nav, const state::Layout& layout, const EarthModel& earth, const NavState& x,
+                   const InertialBiases& b_true, const ImuRunErrors& imu_truth, const ClockState& c_true,
+                   const filter::UpdateResult& upd, int ns, std::uint32_t events, bool full_covariance,
+                   RunResult& res) {
   const int n = res.n_states;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   StateVec e = filter::estimation_error(nav.nav(), nav.biases(), nav.clock(), x, b_true, c_true);
-  const StateCov P = nav.P();
-  if (n == 15) e.tail<2>().setConstant(nan);
-  // The filters factorise P after every update themselves; the full positive-definiteness
-  // test here matters for INS-only (no updates), at the record epochs, where NEES
-  // factorises P anyway (at every GPS epoch it cost ~5 % of a run).
-  const filter::FilterHealth h = filter::assess_estimation_error(e.head(n), P.topLeftCorner(n, n), true);
-  if (!h.ok()) {
-    res.status = RunStatus::kDiverged;
-    res.reason = h.reason;
-    return false;
-  }
   EpochRecord r;
-  r.t = x.t;
-  r.error = e;
-  r.sigma = P.diagonal().cwiseSqrt();
-  r.nees = filter::nees(e.head(n), P.topLeftCorner(n, n)).value_or(nan);
-  r.nees_dof = n;
-  for (int b = 0; b < kNeesBlocks; ++b) {
-    const int off = state::kStateBlocks[static_cast<std::size_t>(b)].offset;
-    const int size = state::kStateBlocks[static_cast<std::size_t>(b)].size;
-    r.block_nees[static_cast<std::size_t>(b)] =
-        off + size <= n ? filter::block_nees(e.head(n), P.topLeftCorner(n, n), off, size).value_or(nan) : nan;
+  if (const filter::AugmentedTcEkf* aug = nav.augmented()) {
+    RecordVec ea(n);
+    ea.head<state::kNx>() = e;
+    optional_block_errors(layout, *aug, imu_truth, ea);
+    const filter::AugMat P = aug->P().topLeftCorner(n, n);
+    const filter::FilterHealth h = filter::assess_estimation_error(ea, P, true);
+    if (!h.ok()) {
+      res.status = RunStatus::kDiverged;
+      res.reason = h.reason;
+      return false;
+    }
+    r.error = ea;
+    r.sigma = P.diagonal().cwiseSqrt();
+    r.nees = filter::nees(ea, P).value_or(nan);
+    fill_block_nees(layout, ea, P, n, r);
+    if (full_covariance) res.covariances.emplace_back(P);
+  } else {
+    const StateCov P = nav.P();
+    if (n == 15) e.tail<2>().setConstant(nan);
+    // The filters factorise P after every update themselves; the full positive-definiteness
+    // test here matters for INS-only (no updates), at the record epochs, where NEES
+    // factorises P anyway (at every GPS epoch it cost ~5 % of a run).
+    const filter::FilterHealth h = filter::assess_estimation_error(e.head(n), P.topLeftCorner(n, n), true);
+    if (!h.ok()) {
+      res.status = RunStatus::kDiverged;
+      res.reason = h.reason;
+      return false;
+    }
+    r.error = e;
+    r.sigma = P.diagonal().cwiseSqrt();
+    r.nees = filter::nees(e.head(n), P.topLeftCorner(n, n)).value_or(nan);
+    fill_block_nees(layout, e.head(n), P.topLeftCorner(n, n), n, r);
+    if (full_covariance) res.covariances.emplace_back(P);
   }
+  r.t = x.t;
+  r.nees_dof = n;
   r.nis = upd.nis;
   r.nis_dof = upd.n_accepted;
   r.n_satellites = ns;
@@ -291,9 +316,8 @@ bool append_record(const Navigator& nav, const EarthModel& earth, const NavState
   r.innovations.reserve(upd.scalars.size());
   for (const auto& s : upd.scalars) r.innovations.push_back({s.prn, s.kind, static_cast<float>(s.normalized), s.accepted});
   r.truth_states = nav_components(earth, x, b_true, c_true, true);
-  r.estimate_states = nav_components(earth, nav.nav(), nav.biases(), nav.clock(), n == state::kNx);
+  r.estimate_states = nav_components(earth, nav.nav(), nav.biases(), nav.clock(), n != state::kNxInertial);
   res.records.push_back(std::move(r));
-  if (full_covariance) res.covariances.push_back(P);
   return true;
 }
 
@@ -340,7 +364,8 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
       }
     }
     Navigator nav(sc, earth, nav0, b0, clock0, P0);
-    res.n_states = nav.n_states();
+    const state::Layout layout = recorded_layout(sc);
+    res.n_states = layout.size();
 
     const std::size_t n_imu = truth.imu.size();
     const int per_gps = prep.imu_per_gps;
@@ -397,8 +422,8 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
         }
         if (record_now) {
           const ClockState c_true{epoch_truth.clock_bias, epoch_truth.clock_drift};
-          if (!append_record(nav, earth, x, {imu.accel_bias(), imu.gyro_bias()}, c_true, upd, ns, epoch.events,
-                             sc.record.full_covariance, res))
+          if (!append_record(nav, layout, earth, x, {imu.accel_bias(), imu.gyro_bias()}, imu.run_errors(), c_true,
+                             upd, ns, epoch.events, sc.record.full_covariance, res))
             break;
         }
       } else if (imu_every > 0 && (k % imu_every == 0 || k == n_imu)) {
@@ -408,8 +433,9 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
         const NavState& x = truth.states[k];
         const double dt = x.t - truth.states[k - k % static_cast<std::size_t>(per_gps)].t;
         const ClockState c_true{epoch_truth.clock_bias + epoch_truth.clock_drift * dt, epoch_truth.clock_drift};
-        if (!append_record(nav, earth, x, {imu.accel_bias(), imu.gyro_bias()}, c_true, filter::UpdateResult{},
-                           static_cast<int>(epoch.sats.size()), epoch.events, sc.record.full_covariance, res))
+        if (!append_record(nav, layout, earth, x, {imu.accel_bias(), imu.gyro_bias()}, imu.run_errors(), c_true,
+                           filter::UpdateResult{}, static_cast<int>(epoch.sats.size()), epoch.events,
+                           sc.record.full_covariance, res))
           break;
       }
       if (k == n_imu) break;

@@ -37,3 +37,6 @@ set_tests_properties(montecarlo_mpi_cli_test PROPERTIES
 add_test(NAME montecarlo_mpi_refusal_test COMMAND montecarlo_mpi_cli_test --gtest_filter=*Refused)
 set_tests_properties(montecarlo_mpi_refusal_test PROPERTIES LABELS "cli;mpi" TIMEOUT 60
   ENVIRONMENT "NAVMC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# Issue 16: recorded states follow the cell's layout (23 with scale factors): vocabulary, NEES
+# over the joint P, resume, message codec, analysis dof (~3 s).
+add_navmc_test(NAME montecarlo_recorded_layout_test SOURCES recorded_layout_test.cpp LIBS navmc_montecarlo navmc_analysis TIMEOUT 120)

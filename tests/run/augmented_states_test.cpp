@@ -78,7 +78,8 @@ TEST(AugmentedStates, RunEngineRunsTheAugmentedFilter) {
   const PreparedScenario p = prepare_scenario(parse(scenario("states = [\"scale_factors\"]\n")));
   const RunResult r = run_single(p, 0);
   ASSERT_EQ(r.status, RunStatus::kOk) << r.reason;
-  EXPECT_EQ(r.n_states, 17);  // recorded: the base states (their marginal P)
+  EXPECT_EQ(r.n_states, 23);  // recorded: every state of the layout (17 + 2 x 3 scale factors)
+  EXPECT_EQ(r.records.back().block_nees.size(), 8);
   ASSERT_FALSE(r.records.empty());
   EXPECT_GT(r.updates, 70);
   EXPECT_TRUE(std::isfinite(r.records.back().nees));

@@ -154,7 +154,9 @@ TEST(RangeErrorStates, RunEngineRunsThem) {
                                                               "gyro_scale_factor_sigma_ppm = 100\n")));
   const RunResult r = run_single(p, 0);
   ASSERT_EQ(r.status, RunStatus::kOk) << r.reason;
-  EXPECT_EQ(r.n_states, 17);
+  // Recorded: the 17 base states and the 6 scale factors; the range errors are nuisance states.
+  EXPECT_EQ(r.n_states, 23);
+  EXPECT_EQ(r.records.back().error.size(), 23);
   EXPECT_TRUE(std::isfinite(r.records.back().nees));
 }
 

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -24,6 +25,26 @@ enum NeesBlock : int { kNeesPos = 0, kNeesVel, kNeesAtt, kNeesBa, kNeesBg, kNees
 static_assert(kNeesBlocks == state::kBlockCount);
 static_assert(state::kStateBlocks[kNeesClk].offset == state::kClkBias);
 inline constexpr std::array<const char*, kNeesBlocks> kNeesBlockNames = state::kBlockNames;
+
+/// Most recorded states of any filter layout (state::Layout: the 17 base states and the optional
+/// blocks of the augmented filter; per-satellite range errors are nuisance states, never
+/// recorded) and most recorded NEES blocks. Storage of EpochRecord is sized by these, so
+/// recording allocates nothing.
+inline constexpr int kMaxRecordedStates = 35;
+inline constexpr int kMaxRecordedBlocks = 12;
+/// Columns of the recorded state vectors, and of the results file's state datasets, for a
+/// layout of `n_states` states in `n_blocks` blocks: at least the 17 base states and 6 base
+/// blocks (a 15-state filter keeps NaN clock columns, as 1.0-1.2 files do), else the layout's.
+constexpr int recorded_width(int n_states) { return std::max(state::kNx, n_states); }
+constexpr int recorded_block_width(int n_blocks) { return std::max(static_cast<int>(kNeesBlocks), n_blocks); }
+/// A recorded state vector (recorded_width entries) and its block NEES (recorded_block_width).
+/// Unaligned storage: the record's layout (and the MPI codec's size guard) is then the same for
+/// every instruction set the build targets.
+using RecordVec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::DontAlign, kMaxRecordedStates, 1>;
+using BlockNeesVec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::DontAlign, kMaxRecordedBlocks, 1>;
+/// The covariance of the recorded states (recorded_width square; stored only with
+/// full_covariance, so a heap matrix rather than a 35 x 35 inline one per record).
+using RecordCov = Eigen::MatrixXd;
 
 /// Components of the recorded NED errors (EpochRecord pos_error_ned, vel_error_ned,
 /// att_error_rpy_deg, in that order), as results files name them (`ned_names`, `ned_units`).
@@ -77,13 +98,17 @@ struct SatelliteInnovation {
 /// State of one run at one recorded GPS epoch, after that epoch's update.
 struct EpochRecord {
   double t = 0.0;  ///< time since run start (s)
-  /// Estimation error x_hat - x in error-state coordinates (state_layout.hpp). For 15-state
-  /// filters the clock entries are NaN.
-  state::StateVec error = state::StateVec::Zero();
-  state::StateVec sigma = state::StateVec::Zero();  ///< sqrt(diag P), same units (NaN clock for 15 states)
-  double nees = 0.0;                                ///< e^T P^-1 e over the filter's states
-  int nees_dof = 0;                                 ///< 17 (TC) or 15 (LC, INS-only)
-  std::array<double, kNeesBlocks> block_nees{};     ///< per NeesBlock (clock NaN for 15 states)
+  /// Estimation error x_hat - x in the coordinates of the run's recorded layout (state::Layout:
+  /// the 17 base states of state_layout.hpp, then the optional blocks), recorded_width entries.
+  /// For 15-state filters the clock entries are NaN.
+  RecordVec error = RecordVec::Zero(state::kNx);
+  RecordVec sigma = RecordVec::Zero(state::kNx);  ///< sqrt(diag P), same units (NaN clock for 15 states)
+  /// e^T P^-1 e over the recorded states with their joint (marginal) P: chi-square(nees_dof)
+  /// under a consistent filter, nuisance states (range errors) marginalised out.
+  double nees = 0.0;
+  int nees_dof = 0;                                 ///< recorded states: 17 (TC), 15 (LC, INS-only), 23, ...
+  /// Per layout block, in layout order (the 6 NeesBlocks first; clock NaN for 15 states).
+  BlockNeesVec block_nees = BlockNeesVec::Zero(kNeesBlocks);
   double nis = 0.0;                                 ///< sum of accepted normalised innovations^2
   int nis_dof = 0;                                  ///< accepted scalar measurements this epoch
   int n_satellites = 0;                             ///< satellites delivered by the receiver
@@ -164,9 +189,9 @@ struct RunResult {
   /// on: a large error is a result); large_error_time is the first such epoch (s), NaN if none.
   bool large_error = false;
   double large_error_time = std::numeric_limits<double>::quiet_NaN();
-  int n_states = state::kNx;      ///< 17 (TC) or 15 (LC, INS-only)
+  int n_states = state::kNx;      ///< recorded states (the layout's size): 17 (TC), 15 (LC, INS-only), 23, ...
   std::vector<EpochRecord> records;
-  std::vector<state::StateCov> covariances;  ///< one per record when full_covariance is set
+  std::vector<RecordCov> covariances;  ///< one per record when full_covariance is set
   // Counters over the whole run (every GPS epoch, not only recorded ones).
   long long gps_epochs = 0;
   long long updates = 0;             ///< epochs with a measurement update

@@ -48,11 +48,17 @@ struct CellInfo {
   int index = 0;
   std::string name;             ///< "key=value, ..." of the varying factors ("base" if none)
   int runs = 0;                 ///< runs per cell (slots; see done/status for completed ones)
-  int n_states = 17;            ///< 17 tight, 15 loose / INS-only
+  /// Recorded states (the NEES dof): 17 tight, 15 loose / INS-only, more for a tightly coupled
+  /// filter with optional states (23 with scale factors).
+  int n_states = 17;
   /// The cell's state vocabulary (format >= 1.3: the cell's `state_names`, `state_units`,
   /// `nees_blocks`, `nees_block_dof`; older files: the base state table cut to n_states).
   std::vector<std::string> state_names, state_units, nees_blocks;
   std::vector<std::int64_t> nees_block_dof;
+  /// Columns of the cell's state datasets (error, sigma, stats/error_*: max(17, n_states), the
+  /// clock NaN for 15 states) and of its block-NEES datasets (max(6, nees_blocks)).
+  int width = 17;
+  int block_width = 6;
   std::string coupling;         ///< "tight" | "loose" | "ins-only"
   std::string imu_grade;        ///< truth IMU grade
   std::string filter_imu_grade; ///< grade the filter assumes
@@ -115,10 +121,12 @@ struct StoredInnovation {
 /// Histories of one run (row-major [epoch][component]); only what was asked for is filled.
 struct RunHistory {
   int epochs = 0;
-  std::vector<double> error;   ///< [E][17] error-state units (NaN clock for 15 states)
-  std::vector<double> sigma;   ///< [E][17]
+  int width = 17;              ///< columns of error and sigma (CellInfo::width)
+  int block_width = 6;         ///< columns of nees_block (CellInfo::block_width)
+  std::vector<double> error;   ///< [E][width] error-state units (NaN clock for 15 states)
+  std::vector<double> sigma;   ///< [E][width]
   std::vector<double> nees;    ///< [E]
-  std::vector<double> nees_block;  ///< [E][6]
+  std::vector<double> nees_block;  ///< [E][block_width]
   std::vector<double> nis;     ///< [E]
   std::vector<std::int16_t> nis_dof;  ///< [E]
   std::vector<double> pos_ned, vel_ned, att_rpy_deg;  ///< [E][3] (m, m/s, deg)
@@ -140,9 +148,11 @@ struct RunFields {
 struct CellStats {
   std::vector<double> time;          ///< (s)
   std::vector<std::int64_t> count;   ///< ok runs per epoch
-  std::vector<double> error_mean, error_std, error_rms, variance_mean;  ///< [E][17]
+  int width = 17;                    ///< columns of the state statistics (CellInfo::width)
+  int block_width = 6;               ///< columns of nees_block_mean (CellInfo::block_width)
+  std::vector<double> error_mean, error_std, error_rms, variance_mean;  ///< [E][width]
   std::vector<double> nees_mean;     ///< [E]
-  std::vector<double> nees_block_mean;  ///< [E][6]
+  std::vector<double> nees_block_mean;  ///< [E][block_width]
   std::vector<double> nis_sum;       ///< [E]
   std::vector<std::int64_t> nis_dof_sum;  ///< [E]
   std::vector<double> ned_rms, ned_mean;  ///< [E][9]
@@ -153,7 +163,7 @@ struct CellStats {
 /// The raw Welford state of a cell (SCHEMA.md `stats/accumulator`): two alternating slots.
 struct AccumulatorSlots {
   std::vector<double> last_run;  ///< [2]: run index whose state each slot holds (-1 none)
-  std::vector<double> values;    ///< [2][E][mc::kAccWidth], row-major
+  std::vector<double> values;    ///< [2][E][accumulator width of the cell's layout], row-major
 };
 
 class CampaignFile {

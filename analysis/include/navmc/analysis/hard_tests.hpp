@@ -62,7 +62,9 @@ HardTestPlan plan_hard_tests(const CellInfo& cell, const std::array<long long, 3
 
 /// Display name: "ANEES (17 states)", "NEES position", "NIS (pooled ...)", "variance ratio",
 /// "mean-error t-test", "Li-Zhao credibility", "whiteness pseudorange".
-std::string hard_test_name(const HardTestId& id, int n_states);
+std::string hard_test_name(const HardTestId& id, const CellInfo& cell);
+/// "NEES <block>" of block `block` of the cell's layout (its nees_blocks entry).
+std::string block_nees_test_name(const CellInfo& cell, int block);
 
 /// The kinds of hard test in plan order, as one sentence (for `navmc check --help`).
 std::string hard_test_kinds_text();

@@ -214,10 +214,16 @@ enum class Presence {
   kInnovations,     ///< store = "full" and [output] innovations (not recorded in the file: optional)
   kShowcase,        ///< [output] trajectory_runs > 0 (optional)
 };
+/// Widths that follow the cell's recorded layout (CellExtent::states, ::blocks): DatasetDef::width
+/// of the state datasets (error, sigma, covariance, stats/error_*), the block-NEES datasets, and
+/// the accumulator (mc::AccLayout of those).
+inline constexpr int kStatesWidth = -1;
+inline constexpr int kBlocksWidth = -2;
+inline constexpr int kAccumulatorWidth = -3;
 struct DatasetDef {
   const char* name;  ///< path below the cell group ("stats/..." in the statistics group)
   Shape shape;
-  int width;         ///< W of kRunEpochW, kRunEpochCov, kEpochW, kSlots, kShowcase
+  int width;         ///< W of kRunEpochW, kRunEpochCov, kEpochW, kSlots, kShowcase (or k*Width above)
   Element element;
   Fill fill;
   const char* units;  ///< "" without a `units` attribute
@@ -308,12 +314,18 @@ struct CellExtent {
   hsize_t runs = 0;           ///< R
   hsize_t epochs = 0;         ///< E
   hsize_t showcase_runs = 0;  ///< K
+  /// Columns of the state and block-NEES datasets: recorded_width and recorded_block_width of
+  /// the cell's layout (17 and 6 for every 1.0-1.2 file and every 15/17-state cell).
+  hsize_t states = 17;
+  hsize_t blocks = 6;
 };
+/// The W of dataset `d` in a cell of extent `e` (d.width, or the cell's width for k*Width).
+hsize_t width_of(const DatasetDef& d, const CellExtent& e);
 /// Extent a dataset of the cell has: its initial extent for a new cell (E = 0), and a reader's
 /// expectation. kInnovations, whose length is not an axis of the cell, gives {0}.
 std::vector<hsize_t> shape_of(const DatasetDef& d, const CellExtent& e);
-/// Axis names of the dataset, e.g. "[runs, epochs, 17]".
-std::string axes_of(const DatasetDef& d);
+/// Axis names of the dataset in a cell of extent `e`, e.g. "[runs, epochs, 17]".
+std::string axes_of(const DatasetDef& d, const CellExtent& e = {});
 /// @throws FormatError "<where>: dataset `<name>` has shape [..]; expected [..] ([axes])"
 void check_shape(const DatasetDef& d, const std::vector<hsize_t>& found, const CellExtent& e,
                  const std::string& where);
