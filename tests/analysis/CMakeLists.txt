@@ -89,7 +89,8 @@ endif()
 #    hard test, and without --all the matched-model rule must test the range-error cell and skip
 #    the 17-state one (~10 s);
 #  - scale-factor-consistency.toml: truth scale factors (matched-mems-scale-factor grade); the
-#    17-state cell must fail, the scale-factor cell must pass every hard test (~6 s).
+#    17-state cell must fail, the scale-factor cell must pass every hard test (~6 s; 15 of them
+#    since the cell records its 23 states: block NEES of both scale-factor blocks too).
 if(TARGET navmc)
   set(_expect "${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake")
   foreach(_c realistic-gps scale-factor)
@@ -114,7 +115,7 @@ if(TARGET navmc)
             -P "${_expect}")
   add_test(NAME analysis_scale-factor_sf_states_pass
     COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_scale-factor};--cell;filter_states=scale_factors;--all"
-            -DEXPECT=0 "-DMATCH=PASS +filter_states=scale_factors: 13 hard tests consistent" -P "${_expect}")
+            -DEXPECT=0 "-DMATCH=PASS +filter_states=scale_factors: 15 hard tests consistent" -P "${_expect}")
   set_tests_properties(analysis_realistic-gps_range_errors_pass analysis_realistic-gps_matched_rule
     PROPERTIES LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_realistic-gps_h5)
   set_tests_properties(analysis_scale-factor_sf_states_pass
