@@ -371,6 +371,10 @@ RunResult run_single(const PreparedScenario& prep, std::uint32_t run_index,
     const int per_gps = prep.imu_per_gps;
     const auto imu_every = static_cast<std::size_t>(sc.record.every_n_imu_steps);  // 0: GPS-rate records
     long long sat_sum = 0;
+    // One allocation for the records (their count is known): no regrowth copies of the records.
+    res.records.reserve(imu_every > 0 ? n_imu / imu_every + 2
+                                      : n_imu / static_cast<std::size_t>(per_gps) /
+                                                static_cast<std::size_t>(sc.record.every_n_gps_epochs) + 2);
     WhitenessTracker whiteness;  // fixed storage, allocated once per run
     GpsDenialWindow denial;
     res.min_satellites = std::numeric_limits<int>::max();
