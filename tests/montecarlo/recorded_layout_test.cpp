@@ -2,12 +2,14 @@
 // estimates scale factors records all 23 states (error, sigma, covariance), names them as its
 // state::Layout does, and its NEES and block NEES are over those states with their joint P; a
 // 17-state cell beside it keeps the 17-state datasets. Resume and the MPI message codec carry
-// the wider records unchanged; the analysis takes its dof from the file.
+// the wider records unchanged, merged shards equal the single-process file; the analysis takes
+// its dof from the file.
 #include "navmc/analysis/campaign_file.hpp"
 #include "navmc/analysis/cell_analysis.hpp"
 #include "navmc/montecarlo/campaign.hpp"
 #include "navmc/montecarlo/campaign_runner.hpp"
 #include "navmc/montecarlo/h5.hpp"
+#include "navmc/montecarlo/merge.hpp"
 #include "navmc/montecarlo/results_file.hpp"
 #include "navmc/montecarlo/run_result_codec.hpp"
 #include "navmc/run/recorded_states.hpp"
@@ -27,11 +29,11 @@ namespace {
 
 const std::string kCampaignDir = std::string(NAVMC_SOURCE_DIR) + "/montecarlo/campaigns";
 
-// Two cells (17 states; 23 with scale factors), truth scale factors, 3 runs of a 24 s flight
+// Two cells (17 states; 23 with scale factors), truth scale factors, 8 runs (two shard blocks) of a 24 s flight
 // with a turn (the scale factors become observable), full covariance.
 const char* const kCampaign = R"(name = "recorded-layout"
 seed = 16
-runs = 3
+runs = 8
 store = "full"
 [scenario]
 [scenario.imu]
@@ -68,15 +70,27 @@ struct TempDir : test::TestDir {
   TempDir() : TestDir("navmc_layout") {}
 };
 
-Campaign campaign() { return parse_campaign_string(kCampaign, "recorded-layout.toml", kCampaignDir); }
+// Named as if it lived among the shipped campaigns: merge re-reads it relative to that path.
+Campaign campaign() { return parse_campaign_string(kCampaign, kCampaignDir + "/recorded-layout.toml", kCampaignDir); }
 
-CampaignOutcome run(const Campaign& c, const std::string& out, long long stop_after = -1, bool resume = false) {
+CampaignOutcome run(const Campaign& c, const std::string& out, long long stop_after = -1, bool resume = false,
+                    const std::string& shard = "") {
   RunOptions o;
   o.output_path = out;
   o.threads = 2;
   o.stop_after_runs = stop_after;
   o.resume = resume;
+  if (!shard.empty()) o.selection = RunSelection::parse(shard);
   return run_campaign(c, o);
+}
+
+void expect_same_content(const std::string& a, const std::string& b) {
+  const auto da = digest_results_file(a), db = digest_results_file(b);
+  ASSERT_EQ(da.size(), db.size());
+  for (std::size_t i = 0; i < da.size(); ++i) {
+    EXPECT_EQ(da[i].first, db[i].first);
+    EXPECT_EQ(da[i].second, db[i].second) << "differs: " << da[i].first;
+  }
 }
 
 std::vector<double> doubles(const h5::Id& f, const std::string& path) {
@@ -135,10 +149,10 @@ TEST(RecordedLayout, NeesIsOverAllRecordedStatesWithTheirJointCovariance) {
   const std::vector<double> err = doubles(f, g + "/error"), cov = doubles(f, g + "/covariance");
   const std::vector<double> nees = doubles(f, g + "/nees"), blk = doubles(f, g + "/nees_block");
   const state::Layout layout = recorded_layout(campaign().cells[1].scenario);
-  const std::size_t n = 23, B = 8, E = doubles(f, g + "/time").size();
+  const std::size_t n = 23, B = 8, E = doubles(f, g + "/time").size(), R = campaign().runs;
   int checked = 0;
   double sf_nees_sum = 0.0;
-  for (std::size_t r = 0; r < 3; ++r)
+  for (std::size_t r = 0; r < R; ++r)
     for (std::size_t k = 0; k < E; ++k) {
       const std::size_t row = r * E + k;
       const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(&err[row * n], static_cast<Eigen::Index>(n));
@@ -158,7 +172,7 @@ TEST(RecordedLayout, NeesIsOverAllRecordedStatesWithTheirJointCovariance) {
       }
       ++checked;
     }
-  EXPECT_EQ(checked, static_cast<int>(3 * E));
+  EXPECT_EQ(checked, static_cast<int>(R * E));
   // The scale-factor errors are real (truth drawn per run), not zeros.
   EXPECT_GT(sf_nees_sum, 0.0);
 }
@@ -183,14 +197,21 @@ TEST(RecordedLayout, ScaleFactorErrorIsEstimateMinusTruth) {
 TEST(RecordedLayout, ResumeGivesTheUninterruptedFile) {
   TempDir tmp;
   const Campaign c = campaign();
-  EXPECT_FALSE(run(c, tmp.file("r.h5"), 4).complete);
+  EXPECT_FALSE(run(c, tmp.file("r.h5"), 11).complete);
   EXPECT_TRUE(run(c, tmp.file("r.h5"), -1, true).complete);
-  const auto a = digest_results_file(written_file()), b = digest_results_file(tmp.file("r.h5"));
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].first, b[i].first);
-    EXPECT_EQ(a[i].second, b[i].second) << "differs: " << a[i].first;
-  }
+  expect_same_content(written_file(), tmp.file("r.h5"));
+}
+
+TEST(RecordedLayout, MergedShardsGiveTheSingleProcessFile) {
+  TempDir tmp;
+  const Campaign c = campaign();
+  EXPECT_EQ(run(c, tmp.file("s1.h5"), -1, false, "1/2").runs_done_now, 8u);  // runs 0-3 of each cell
+  EXPECT_EQ(run(c, tmp.file("s2.h5"), -1, false, "2/2").runs_done_now, 8u);
+  MergeOptions o;
+  o.output_path = tmp.file("merged.h5");
+  o.inputs = {tmp.file("s1.h5"), tmp.file("s2.h5")};
+  merge_campaign_files(o);
+  expect_same_content(written_file(), tmp.file("merged.h5"));
 }
 
 TEST(RecordedLayout, MessageCodecCarriesTheWideRecordsBitwise) {
