@@ -1,5 +1,6 @@
 #include "navmc/run/run_summary.hpp"
 
+#include "navmc/run/recorded_states.hpp"
 #include "navmc/units.hpp"
 
 #include <fmt/format.h>
@@ -30,8 +31,9 @@ RunSummary summarize_run(const RunResult& run) {
   Acc hor, cb, cd;
   double nees_sum = 0.0, nis_sum = 0.0;
   long nees_n = 0, nis_dof = 0;
-  std::array<double, kNeesBlocks> block_sum{};
-  std::array<long, kNeesBlocks> block_n{};
+  const std::size_t n_blocks = run.records.empty() ? 0 : static_cast<std::size_t>(run.records[0].block_nees.size());
+  std::vector<double> block_sum(n_blocks, 0.0);
+  std::vector<long> block_n(n_blocks, 0);
   for (const EpochRecord& r : run.records) {
     for (int i = 0; i < 3; ++i) {
       pos[i].add(r.pos_error_ned(i));
@@ -47,17 +49,19 @@ RunSummary summarize_run(const RunResult& run) {
       nees_sum += r.nees;
       ++nees_n;
     }
-    for (std::size_t b = 0; b < kNeesBlocks; ++b) {
-      if (std::isfinite(r.block_nees[b])) {
-        block_sum[b] += r.block_nees[b];
+    for (std::size_t b = 0; b < n_blocks && b < static_cast<std::size_t>(r.block_nees.size()); ++b) {
+      const double x = r.block_nees(static_cast<Eigen::Index>(b));
+      if (std::isfinite(x)) {
+        block_sum[b] += x;
         ++block_n[b];
       }
     }
     nis_sum += r.nis;
     nis_dof += r.nis_dof;
   }
-  for (std::size_t b = 0; b < kNeesBlocks; ++b)
-    s.mean_block_nees[b] = block_n[b] ? block_sum[b] / block_n[b] : std::numeric_limits<double>::quiet_NaN();
+  s.mean_block_nees.assign(n_blocks, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t b = 0; b < n_blocks; ++b)
+    if (block_n[b]) s.mean_block_nees[b] = block_sum[b] / static_cast<double>(block_n[b]);
   for (int i = 0; i < 3; ++i) {
     s.pos_ned_m[i] = pos[i].stat();
     s.vel_ned_mps[i] = vel[i].stat();
@@ -105,7 +109,7 @@ std::string format_run_summary(const PreparedScenario& p, const RunResult& run) 
   row3("attitude", "deg", s.att_rpy_deg, {"roll", "pitch", "yaw"});
   row3("accel bias", "ug", s.accel_bias_ug, {"x", "y", "z"});
   row3("gyro bias", "deg/h", s.gyro_bias_dph, {"x", "y", "z"});
-  if (run.n_states == state::kNx) {
+  if (run.n_states != state::kNxInertial) {
     line(fmt::format("  {:<25} ({:<9}) {:>12.4g} {:>10.4g}", "clock bias", "m", s.clock_bias_m.rms,
                      s.clock_bias_m.max_abs));
     line(fmt::format("  {:<25} ({:<9}) {:>12.4g} {:>10.4g}", "clock drift", "m/s", s.clock_drift_mps.rms,
@@ -116,9 +120,10 @@ std::string format_run_summary(const PreparedScenario& p, const RunResult& run) 
                    "is only indicative, use a campaign for a verdict)",
                    s.mean_nees, s.nees_dof, s.nees_dof));
   std::string blocks;
-  for (std::size_t b = 0; b < kNeesBlocks; ++b) {
+  const std::vector<std::string> names = recorded_layout(p.scenario).block_names();
+  for (std::size_t b = 0; b < s.mean_block_nees.size() && b < names.size(); ++b) {
     if (std::isfinite(s.mean_block_nees[b]))
-      blocks += fmt::format("{}{} {:.2f}", blocks.empty() ? "" : ", ", kNeesBlockNames[b], s.mean_block_nees[b]);
+      blocks += fmt::format("{}{} {:.2f}", blocks.empty() ? "" : ", ", names[b], s.mean_block_nees[b]);
   }
   line(fmt::format("              by block (expected 3; clock 2): {}", blocks));
   line(fmt::format("NIS           {:.3f} per degree of freedom (expected 1)", s.mean_nis_per_dof));

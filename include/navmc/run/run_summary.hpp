@@ -7,6 +7,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace navmc {
 
@@ -26,7 +27,9 @@ struct RunSummary {
   std::array<ErrorStat, 3> gyro_bias_dph{};  ///< body x, y, z (deg/h)
   ErrorStat clock_bias_m, clock_drift_mps;   ///< (m), (m/s); zero for 15-state filters
   double mean_nees = 0.0;                    ///< time average of NEES (descriptive only)
-  std::array<double, kNeesBlocks> mean_block_nees{};  ///< time average per NeesBlock
+  /// Time average per recorded block (the record's block_nees order: the layout's blocks; NaN
+  /// clock for 15 states).
+  std::vector<double> mean_block_nees;
   int nees_dof = 0;
   double mean_nis_per_dof = 0.0;             ///< sum NIS / sum dof over recorded epochs
   int records = 0;
