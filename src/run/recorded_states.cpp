@@ -7,21 +7,39 @@
 namespace navmc {
 namespace {
 
-// One optional block: its Layout name and its error from the filter's estimate and the run's
-// IMU truth. The IMU model is measured = (I + S + M) true + b + n (imu_error_model.hpp) with
-// S diagonal and M off-diagonal, so S = diag(matrix) - I.
+// One optional block: its Layout name, size and its error from the filter's estimate and the
+// run's IMU truth. The IMU model is measured = (I + S + M) true + b + n (imu_error_model.hpp) with
+// S diagonal and M off-diagonal, so S = diag(matrix) - I and M = the matrix's off-diagonal
+// elements (misalignment states in filter::kMisalignmentElements order).
 struct OptionalBlockTruth {
   std::string_view name;
-  Eigen::Vector3d (*error)(const filter::AugmentedTcEkf&, const ImuRunErrors&);
+  int size;
+  void (*error)(const filter::AugmentedTcEkf&, const ImuRunErrors&, RecordVec& e, int offset);
 };
-constexpr std::array<OptionalBlockTruth, 2> kOptionalBlockTruth = {{
-    {"accel_scale_factor",
-     [](const filter::AugmentedTcEkf& f, const ImuRunErrors& t) -> Eigen::Vector3d {
-       return f.scale_factors().s_a - (t.accel_matrix.diagonal().array() - 1.0).matrix();
+
+void put_misalignment(const Eigen::Matrix3d& estimate, const Eigen::Matrix3d& truth, RecordVec& e, int offset) {
+  for (int k = 0; k < 6; ++k) {
+    const int x = filter::kMisalignmentElements[k][0], y = filter::kMisalignmentElements[k][1];
+    e(offset + k) = estimate(x, y) - truth(x, y);
+  }
+}
+
+constexpr std::array<OptionalBlockTruth, 4> kOptionalBlockTruth = {{
+    {"accel_scale_factor", 3,
+     [](const filter::AugmentedTcEkf& f, const ImuRunErrors& t, RecordVec& e, int offset) {
+       e.segment<3>(offset) = f.scale_factors().s_a - (t.accel_matrix.diagonal().array() - 1.0).matrix();
      }},
-    {"gyro_scale_factor",
-     [](const filter::AugmentedTcEkf& f, const ImuRunErrors& t) -> Eigen::Vector3d {
-       return f.scale_factors().s_g - (t.gyro_matrix.diagonal().array() - 1.0).matrix();
+    {"gyro_scale_factor", 3,
+     [](const filter::AugmentedTcEkf& f, const ImuRunErrors& t, RecordVec& e, int offset) {
+       e.segment<3>(offset) = f.scale_factors().s_g - (t.gyro_matrix.diagonal().array() - 1.0).matrix();
+     }},
+    {"accel_misalignment", 6,
+     [](const filter::AugmentedTcEkf& f, const ImuRunErrors& t, RecordVec& e, int offset) {
+       put_misalignment(f.scale_factors().m_a, t.accel_matrix, e, offset);
+     }},
+    {"gyro_misalignment", 6,
+     [](const filter::AugmentedTcEkf& f, const ImuRunErrors& t, RecordVec& e, int offset) {
+       put_misalignment(f.scale_factors().m_g, t.gyro_matrix, e, offset);
      }},
 }};
 
@@ -40,10 +58,10 @@ void optional_block_errors(const state::Layout& layout, const filter::AugmentedT
     const OptionalBlockTruth* entry = nullptr;
     for (const OptionalBlockTruth& t : kOptionalBlockTruth)
       if (t.name == b.name) entry = &t;
-    if (!entry || b.size != 3)
+    if (!entry || b.size != entry->size)
       throw std::logic_error("run engine: no truth for the recorded state block '" + b.name +
                              "' (src/run/recorded_states.cpp)");
-    e.segment<3>(b.offset) = entry->error(filter, truth);
+    entry->error(filter, truth, e, b.offset);
   }
 }
 
