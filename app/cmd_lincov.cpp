@@ -38,7 +38,7 @@ GPS error states and tracking noise; < 4 satellites: no update) or "ins-only"; f
 
 Output (HDF5, montecarlo/SCHEMA.md "LinCov group"), group /lincov, per record epoch of the
 scenario (record.every_n_gps_epochs):
-  time (s); error_moment, filter_covariance (n x n, n = 17 tight, 15 loose / INS-only; units: m, m/s, rad, m/s^2,
+  time (s); error_moment, filter_covariance (n x n, n = the filter's states, attribute state_names: 17 tight, 15 loose / INS-only, more with [filter] states; units: m, m/s, rad, m/s^2,
   rad/s, m, m/s; ECEF; error_moment = E[e e^T], the second moment); rms, sigma, mean, variance
   (n); ned_rms, ned_sigma, ned_mean, ned_variance (9: pos north/east/down m, vel north/east/down
   m/s, roll/pitch/yaw deg); with --runs-equivalent N also ned_rms_band_lo/hi, the band an N-run

@@ -479,7 +479,7 @@ constexpr const char* kSummaryFootnote =
     "h_end: horizontal position error sqrt(N^2 + E^2) at each ok run's last record (the file's\n"
     "  run_final_horizontal_error_m), mean and max over the cell's ok runs, large-error runs included.\n"
     "t_end: latest last-record time of an ok run. ANEES/n end: mean NEES at the last record epoch over\n"
-    "  the runs in the statistics (stats/), divided by the cell's n_states (17 tight, 15 loose).\n"
+    "  the runs in the statistics (stats/), divided by the cell's n_states (recorded states).\n"
     "Run i of every cell draws the same errors: cells that differ only in the filter see the same GPS\n"
     "  errors, so their h_end can agree closely (tight and loose while >= 4 satellites are tracked)\n"
     "  while their ANEES differs.\n";

@@ -83,7 +83,7 @@ const std::vector<DatasetDef>& cell_datasets() {
       {ds::kRunStatus, Shape::kRun, 0, Element::kI8, Fill::kMinus1, "", "-1 not run, 0 ok, 1 diverged, 2 failed", Presence::kAlways, 0},
       {ds::kRunReason, Shape::kRun, 0, Element::kReason, Fill::kZero, "", "why the run diverged or failed (empty when ok)", Presence::kAlways, 0},
       {ds::kRunIndex, Shape::kRun, 0, Element::kU32, Fill::kZero, "", "run index: with campaign_seed it selects every random stream", Presence::kAlways, 0},
-      {ds::kRunNStates, Shape::kRun, 0, Element::kI8, Fill::kZero, "", "filter state dimension (17 tight, 15 loose / INS-only)", Presence::kAlways, 0},
+      {ds::kRunNStates, Shape::kRun, 0, Element::kI8, Fill::kZero, "", "recorded filter states = NEES dof (17 tight, 15 loose / INS-only, more with [filter] states)", Presence::kAlways, 0},
       {ds::kRunWallTimeS, Shape::kRun, 0, Element::kF64, Fill::kNaN, "s", "wall-clock time of the run", Presence::kAlways, 0},
       {ds::kRunNEpochs, Shape::kRun, 0, Element::kI32, Fill::kZero, "", "recorded epochs of the run (fewer than the cell's when it diverged)", Presence::kAlways, 0},
       {ds::kRunGpsEpochs, Shape::kRun, 0, Element::kI64, Fill::kZero, "", "GPS epochs processed (all, not only recorded)", Presence::kAlways, 0},

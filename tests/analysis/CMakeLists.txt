@@ -90,7 +90,11 @@ endif()
 #    the 17-state one (~10 s);
 #  - scale-factor-consistency.toml: truth scale factors (matched-mems-scale-factor grade); the
 #    17-state cell must fail, the scale-factor cell must pass every hard test (~6 s; 15 of them
-#    since the cell records its 23 states: block NEES of both scale-factor blocks too).
+#    since the cell records its 23 states: block NEES of both scale-factor blocks too);
+#  - misalignment-consistency.toml: tactical truth without g-sensitivity and quantization
+#    (tactical-no-gsens-quant grade); the scale-factor + range-error cell must fail (ANEES
+#    optimistic: the truth misalignments are unmodelled), the cell with misalignment states must
+#    pass all 17 hard tests of its 35 recorded states (~10 s on 2 cores).
 if(TARGET navmc)
   set(_expect "${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake")
   foreach(_c realistic-gps scale-factor)
@@ -120,4 +124,18 @@ if(TARGET navmc)
     PROPERTIES LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_realistic-gps_h5)
   set_tests_properties(analysis_scale-factor_sf_states_pass
     PROPERTIES LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_scale-factor_h5)
+  set(_h5_mis "${CMAKE_CURRENT_BINARY_DIR}/misalignment-consistency.h5")
+  add_test(NAME analysis_misalignment_consistency_campaign
+    COMMAND $<TARGET_FILE:navmc> run "${PROJECT_SOURCE_DIR}/montecarlo/campaigns/misalignment-consistency.toml"
+            -o "${_h5_mis}" --force --quiet)
+  set_tests_properties(analysis_misalignment_consistency_campaign PROPERTIES
+    LABELS "consistency;cli" TIMEOUT 240 FIXTURES_SETUP analysis_misalignment_h5)
+  add_test(NAME analysis_misalignment_without_states_fails
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_mis};--cell;filter_states=scale_factors+range_errors;--all"
+            -DEXPECT=3 "-DMATCH=FAIL +filter_states=scale_factors\\+range_errors: [^\n]*\n[^\n]*ANEES[^\n]*optimistic" -P "${_expect}")
+  add_test(NAME analysis_misalignment_states_pass
+    COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:navmc>;check;${_h5_mis};--cell;filter_states=scale_factors+misalignments+range_errors;--all"
+            -DEXPECT=0 "-DMATCH=PASS +filter_states=scale_factors\\+misalignments\\+range_errors: 17 hard tests consistent" -P "${_expect}")
+  set_tests_properties(analysis_misalignment_without_states_fails analysis_misalignment_states_pass
+    PROPERTIES LABELS "consistency;cli" TIMEOUT 120 FIXTURES_REQUIRED analysis_misalignment_h5)
 endif()
