@@ -3,6 +3,7 @@
 // comparison of its NED RMS against a predicted RMS (LinCov's, or the filter's own sigma).
 #include "navmc/lincov/lincov.hpp"
 #include "navmc/lincov/sampling_band.hpp"
+#include "navmc/run/scenario.hpp"
 #include "navmc/run/single_run.hpp"
 
 #include <boost/math/distributions/chi_squared.hpp>
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 namespace navmc::lincov::testing {
@@ -206,6 +208,35 @@ inline BandCheck band_check(const EnsembleRms& mc, const std::vector<Eigen::Matr
 inline void print(const char* what, const BandCheck& b) {
   std::printf("%s: %d of %d outside the band [%.3f, %.3f] of RMS/predicted; ratios %.3f .. %.3f\n", what,
               b.outside, b.tests, b.band.lo, b.band.hi, b.worst_ratio_lo, b.worst_ratio_hi);
+}
+
+// Worst |true RMS - filter sigma| / sigma over every recorded state and epoch: zero (to rounding)
+// when the filter's model matches the truth's, the defining property of a matched linear model.
+inline double worst_rms_vs_sigma(const LinCovResult& lc) {
+  double worst = 0.0;
+  for (const LinCovRecord& r : lc.records)
+    for (int i = 0; i < lc.n_states; ++i) {
+      const double rms = std::sqrt(r.error_moment(i, i));
+      const double sigma = std::sqrt(r.filter_covariance(i, i));
+      worst = std::max(worst, std::abs(rms - sigma) / sigma);
+    }
+  return worst;
+}
+
+// A 60 s flight with turns (turn rate and specific force on several axes make scale factors and
+// misalignments observable) on white GPS errors, truth IMU from montecarlo/grades/`grade_file`,
+// tight coupling; `filter_tail` is appended to the [filter] table.
+inline Scenario white_gps_turns_scenario(const std::string& name, const std::string& grade_file,
+                                         const std::string& filter_tail) {
+  const std::string text =
+      "name = \"" + name + "\"\nseed = 11\n[imu]\nrate_hz = 100\ngrade_file = \"" + grade_file + "\"\n"
+      "[trajectory]\nstart_lat_deg = 48\nstart_lon_deg = 11\nstart_height_m = 800\nspeed_mps = 80\n"
+      "heading_deg = 10\n[[trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 6\nduration_s = 30\n"
+      "[[trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = -6\nduration_s = 30\n"
+      "[gnss]\ngps_rate_hz = 1\niono = false\ntropo = false\nsat_clock = false\nmultipath = false\n"
+      "tracking_noise_model = \"constant\"\ncode_sigma_m = 1.0\nrate_sigma_mps = 0.05\n"
+      "[record]\nevery_n_gps_epochs = 1\n[filter]\ncoupling = \"tight\"\n" + filter_tail;
+  return parse_scenario_string(text, name + ".toml", std::string(NAVMC_SOURCE_DIR) + "/montecarlo/grades");
 }
 
 }  // namespace navmc::lincov::testing

@@ -22,6 +22,8 @@
 namespace navmc::lincov {
 namespace {
 
+using testing::worst_rms_vs_sigma;
+
 constexpr int kRuns = 100;
 constexpr double kAlpha = 0.01;
 
@@ -36,17 +38,6 @@ Scenario scenario(const std::string& filter_extra) {
       "[record]\nevery_n_gps_epochs = 1\n[filter]\ncoupling = \"tight\"\nstates = [\"range_errors\"]\n" +
       filter_extra;
   return parse_scenario_string(text, "lincov-range.toml", std::string(NAVMC_SOURCE_DIR) + "/montecarlo/grades");
-}
-
-double worst_rms_vs_sigma(const LinCovResult& lc) {
-  double worst = 0.0;
-  for (const LinCovRecord& r : lc.records)
-    for (int i = 0; i < lc.n_states; ++i) {
-      const double rms = std::sqrt(r.error_moment(i, i));
-      const double sigma = std::sqrt(r.filter_covariance(i, i));
-      worst = std::max(worst, std::abs(rms - sigma) / sigma);
-    }
-  return worst;
 }
 
 TEST(LinCovRangeErrors, MatchedTrueErrorMomentEqualsFilterCovarianceAtEveryEpoch) {

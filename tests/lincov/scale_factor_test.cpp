@@ -15,32 +15,15 @@
 namespace navmc::lincov {
 namespace {
 
+using testing::worst_rms_vs_sigma;
+
 constexpr int kRuns = 40;
 constexpr double kAlpha = 0.01;
 
 // A 60 s flight with turns (the scale factors become observable through the turn rate and the
 // specific force) on white GPS errors.
 Scenario scenario(const std::string& states) {
-  const std::string text =
-      "name = \"lincov-sf\"\nseed = 11\n[imu]\nrate_hz = 100\ngrade_file = \"matched-mems-scale-factor.toml\"\n"
-      "[trajectory]\nstart_lat_deg = 48\nstart_lon_deg = 11\nstart_height_m = 800\nspeed_mps = 80\n"
-      "heading_deg = 10\n[[trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = 6\nduration_s = 30\n"
-      "[[trajectory.segment]]\nkind = \"turn\"\nturn_rate_dps = -6\nduration_s = 30\n"
-      "[gnss]\ngps_rate_hz = 1\niono = false\ntropo = false\nsat_clock = false\nmultipath = false\n"
-      "tracking_noise_model = \"constant\"\ncode_sigma_m = 1.0\nrate_sigma_mps = 0.05\n"
-      "[record]\nevery_n_gps_epochs = 1\n[filter]\ncoupling = \"tight\"\n" + states;
-  return parse_scenario_string(text, "lincov-sf.toml", std::string(NAVMC_SOURCE_DIR) + "/montecarlo/grades");
-}
-
-double worst_rms_vs_sigma(const LinCovResult& lc) {
-  double worst = 0.0;
-  for (const LinCovRecord& r : lc.records)
-    for (int i = 0; i < lc.n_states; ++i) {
-      const double rms = std::sqrt(r.error_moment(i, i));
-      const double sigma = std::sqrt(r.filter_covariance(i, i));
-      worst = std::max(worst, std::abs(rms - sigma) / sigma);
-    }
-  return worst;
+  return testing::white_gps_turns_scenario("lincov-sf", "matched-mems-scale-factor.toml", states);
 }
 
 TEST(LinCovScaleFactors, MatchedTrueErrorMomentEqualsFilterCovarianceAtEveryEpoch) {
