@@ -3,6 +3,7 @@
 #include "navmc/config/toml_table.hpp"
 #include "navmc/lincov/sampling_band.hpp"
 #include "navmc/montecarlo/results_schema.hpp"
+#include "navmc/run/recorded_states.hpp"
 #include "navmc/run/run_record.hpp"
 
 #include <algorithm>
@@ -104,10 +105,13 @@ void write_lincov_group(const h5::Id& parent, const std::string& name, const Sce
     h5::write_attr(g, "band_alpha", options.band_alpha);
   }
   std::vector<std::string> names, units, ned_names, ned_units;
-  for (hsize_t i = 0; i < n; ++i) {
-    names.emplace_back(state::kStateNames[i]);
-    units.emplace_back(state::kStateUnits[i]);
-  }
+  // The campaign file's vocabulary for the same filter (run/recorded_states.hpp).
+  const state::Layout layout = recorded_layout(scenario);
+  if (static_cast<hsize_t>(layout.size()) != n)
+    throw std::logic_error("lincov output: " + std::to_string(n) + " LinCov states, the filter's layout has " +
+                           std::to_string(layout.size()));
+  names = layout.state_names();
+  units = layout.state_units();
   for (std::size_t c = 0; c < 9; ++c) {
     ned_names.emplace_back(kNedComponentNames[c]);
     ned_units.emplace_back(kNedComponentUnits[c]);

@@ -487,7 +487,7 @@ void Pass::tight_update(const NominalEpoch& ep) {
 
 LinCovResult Pass::run() {
   LinCovResult res;
-  res.n_states = nbase_;
+  res.n_states = nf_;
   for (std::size_t i = 0; i < nom_.epochs.size(); ++i) {
     const NominalEpoch& ep = nom_.epochs[i];
     propagate(ep.interval);
@@ -497,10 +497,12 @@ LinCovResult Pass::run() {
       LinCovRecord r;
       r.t = ep.t;
       r.epoch = i;
-      // The base states, as the run engine records the augmented filter.
-      r.error_moment = C_.topLeftCorner(nbase_, nbase_);
-      r.error_mean = m_.head(nbase_);
-      r.filter_covariance = Pf_.topLeftCorner(nbase_, nbase_);
+      // The filter's core states (base, scale-factor and misalignment blocks), as the run engine
+      // records the augmented filter (run/recorded_states.hpp); the per-satellite range-error
+      // channels are nuisance states there and here.
+      r.error_moment = C_.topLeftCorner(nf_, nf_);
+      r.error_mean = m_.head(nf_);
+      r.filter_covariance = Pf_.topLeftCorner(nf_, nf_);
       res.records.push_back(std::move(r));
     }
   }

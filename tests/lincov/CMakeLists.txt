@@ -38,7 +38,7 @@ set_tests_properties(lincov_cli_lsq_no_fix PROPERTIES LABELS cli TIMEOUT 60
 add_test(NAME lincov_cli_augmented_states COMMAND $<TARGET_FILE:navmc> lincov
          "${PROJECT_SOURCE_DIR}/tests/data/lincov-augmented-states.toml" -o "${CMAKE_CURRENT_BINARY_DIR}/augmented-states.h5" --force)
 set_tests_properties(lincov_cli_augmented_states PROPERTIES LABELS cli TIMEOUT 60
-                     PASS_REGULAR_EXPRESSION "scenario 'lincov-augmented-states', 17 filter states.*written")
+                     PASS_REGULAR_EXPRESSION "scenario 'lincov-augmented-states', 23 filter states.*written")
 add_navmc_test(NAME lincov_scale_factor_test SOURCES scale_factor_test.cpp LABELS consistency
                LIBS TBB::tbb navmc_montecarlo TIMEOUT 120)
 add_navmc_test(NAME lincov_misalignment_test SOURCES misalignment_test.cpp LIBS TBB::tbb navmc_montecarlo TIMEOUT 60)

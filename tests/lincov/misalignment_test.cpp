@@ -29,7 +29,7 @@ TEST(LinCovMisalignments, MatchedTrueErrorMomentEqualsFilterCovarianceAtEveryEpo
   ASSERT_FALSE(lincov_unsupported(prep.scenario).has_value());
   ASSERT_EQ(filter::AugmentedOffsets::of(prep.scenario.filter).n, filter::kMaxAugmentedStates);
   const LinCovResult lc = run_lincov(prep.scenario, build_nominal(prep));
-  ASSERT_EQ(lc.n_states, 17);  // recorded by the base states, as the run engine records
+  ASSERT_EQ(lc.n_states, 35);  // every core state, as the run engine records (17 + 6 + 12)
   ASSERT_GT(lc.records.size(), 50u);
   const double worst = worst_rms_vs_sigma(lc);
   std::printf("scale factors + misalignments, matched: worst |LinCov RMS - filter sigma| / sigma = %.3e over %zu "

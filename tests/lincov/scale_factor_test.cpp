@@ -31,7 +31,7 @@ TEST(LinCovScaleFactors, MatchedTrueErrorMomentEqualsFilterCovarianceAtEveryEpoc
   ASSERT_FALSE(lincov_unsupported(prep.scenario).has_value());
   const NominalPass nom = build_nominal(prep);
   const LinCovResult lc = run_lincov(prep.scenario, nom);
-  ASSERT_EQ(lc.n_states, 17);  // recorded by the base states, as the run engine records
+  ASSERT_EQ(lc.n_states, 23);  // every core state, as the run engine records (17 + 6)
   ASSERT_GT(lc.records.size(), 50u);
   const double worst = worst_rms_vs_sigma(lc);
   std::printf("scale factors, matched: worst |LinCov RMS - filter sigma| / sigma = %.3e over %zu epochs\n", worst,

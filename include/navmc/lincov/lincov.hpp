@@ -86,7 +86,7 @@ struct LinCovRecord {
 };
 
 struct LinCovResult {
-  int n_states = 17;                    ///< n_f: 17 (tight) or 15 (loose, INS-only)
+  int n_states = 17;                    ///< n_f: 17 (tight) or 15 (loose, INS-only), plus the augmented filter's scale-factor and misalignment blocks (run/recorded_states.hpp layout)
   std::vector<LinCovRecord> records;    ///< record epochs of the Monte Carlo runs (same times)
   int max_augmented_states = 0;         ///< largest dim(u) + dim(r) seen (for reports, bench)
 };
