@@ -164,12 +164,13 @@ void BM_CampaignSerialShare(benchmark::State& state) {
   opt.threads = 1;
   opt.force = true;
   std::uint64_t bad = 0;
-  double cpu = 0.0, serial_cpu = 0.0, bytes = 0.0;
+  double cpu = 0.0, serial_cpu = 0.0, stats_cpu = 0.0, bytes = 0.0;
   for (auto _ : state) {
     const mc::CampaignOutcome out = mc::run_campaign(campaign, opt);
     bad += out.diverged() + out.failed();
     cpu += out.cpu_time_s;
     serial_cpu += out.serial_cpu_time_s;
+    stats_cpu += out.stats_encode_cpu_time_s;
     state.PauseTiming();
     bytes = static_cast<double>(std::filesystem::file_size(opt.output_path));
     std::filesystem::remove(opt.output_path);
@@ -179,6 +180,9 @@ void BM_CampaignSerialShare(benchmark::State& state) {
   state.counters["runs_per_s"] = benchmark::Counter(
       static_cast<double>(runs) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["serial_pct"] = cpu > 0.0 ? 100.0 * serial_cpu / cpu : 0.0;
+  // The statistics' chunk encoding at the end of the cell: parallel over its chunks (a tail of
+  // limited parallelism, not in serial_pct).
+  state.counters["stats_encode_pct"] = cpu > 0.0 ? 100.0 * stats_cpu / cpu : 0.0;
   state.counters["serial_ms_per_run"] =
       1e3 * serial_cpu / (static_cast<double>(runs) * static_cast<double>(state.iterations()));
   state.counters["file_kB_per_run"] = bytes / 1024.0 / runs;

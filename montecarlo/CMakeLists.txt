@@ -13,6 +13,7 @@ add_library(navmc_montecarlo STATIC
   src/results_schema.cpp
   src/results_layout.cpp
   src/results_run.cpp
+  src/results_stats.cpp
   src/results_chunks.cpp
   src/results_commit.cpp
   src/results_resume.cpp

@@ -248,9 +248,12 @@ class RunSink {
       : campaign_(campaign), opt_(opt), writer_(writer), initial_(initial), out_(out), wall0_(wall0) {}
 
   void commit(const Work& w) {
-    const double cpu0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID);
+    const double cpu0 = cpu_seconds(CLOCK_THREAD_CPUTIME_ID), par0 = writer_.stats_encode_cpu_seconds();
     commit_run(w);
-    out_.serial_cpu_time_s += cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - cpu0;
+    // The statistics' chunk encoding is a loop parallel over chunks: counted apart.
+    const double par = writer_.stats_encode_cpu_seconds() - par0;
+    out_.serial_cpu_time_s += cpu_seconds(CLOCK_THREAD_CPUTIME_ID) - cpu0 - par;
+    out_.stats_encode_cpu_time_s += par;
   }
   void commit_run(const Work& w) {
     if (w.cell != cell_) {

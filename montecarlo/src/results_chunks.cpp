@@ -110,6 +110,33 @@ const ChunkPlan* CellChunkPlans::find(const char* name) const {
   return nullptr;
 }
 
+const ChunkPlan* CellChunkPlans::find_stats(const char* name) const {
+  for (const ChunkPlan& p : stats)
+    if (std::string_view(p.name) == name) return &p;
+  return nullptr;
+}
+
+std::optional<ChunkPlan> epoch_chunk_plan(const char* name, Element element, const h5::ChunkLayout& l) {
+  if constexpr (std::endian::native != std::endian::little) return std::nullopt;
+  if (!l.little_endian || l.other_filters || (!l.shuffle && l.deflate <= 0) || l.chunk.empty() ||
+      l.chunk.size() != l.dims.size() || l.element_size != size_of(element))
+    return std::nullopt;
+  for (std::size_t a = 1; a < l.chunk.size(); ++a)
+    if (l.chunk[a] != l.dims[a]) return std::nullopt;
+  ChunkPlan p;
+  p.name = name;
+  p.element = element;
+  p.rank = l.chunk.size();
+  p.epochs_per_chunk = l.chunk[0];
+  p.row_elements = 1;
+  for (std::size_t a = 1; a < l.chunk.size(); ++a) p.row_elements *= l.chunk[a];
+  p.element_size = l.element_size;
+  p.fill = l.fill;
+  p.shuffle = l.shuffle;
+  p.deflate = l.deflate;
+  return p;
+}
+
 std::vector<EncodedChunk> encode_rows(const ChunkPlan& plan, const void* rows, hsize_t n_rows) {
   const std::size_t row_bytes = plan.row_elements * plan.element_size;
   const std::size_t chunk_bytes = plan.epochs_per_chunk * row_bytes;

@@ -44,6 +44,10 @@ struct CellChunkPlans {
   /// How its chunks are stored when the encoder can build them (rank 1, 1 x InnovationRecord
   /// per element, shuffle + deflate only); else absent and the table goes through H5Dwrite.
   std::optional<ChunkPlan> innovations;
+  /// The compressed epoch-indexed datasets (stats/, [E] or [E, W], chunked along E) the writer
+  /// encodes itself at the end of the cell (results_stats.cpp).
+  std::vector<ChunkPlan> stats;
+  const ChunkPlan* find_stats(const char* name) const;
 };
 
 /// One stored chunk of a run: its first epoch, the filter mask and the filtered bytes.
@@ -60,7 +64,12 @@ struct EncodedDataset {
 struct EncodedRun {
   int cell = -1;
   std::vector<EncodedDataset> datasets;
-  /// The run's rows of the innovations table in the stored form (when the cell has the table):
+  /// A chunk plan for an epoch-indexed dataset `name` ([E] or [E, W], chunked along E with the
+/// inner axes whole) if it is compressed and the encoder reproduces its layout `l`; an
+/// uncompressed one needs no encoding (HDF5 writes it as it is).
+std::optional<ChunkPlan> epoch_chunk_plan(const char* name, schema::Element element, const h5::ChunkLayout& l);
+
+/// The run's rows of the innovations table in the stored form (when the cell has the table):
   /// where they go depends on the runs before it, so the serial stage places (and chunks) them.
   bool has_innovations = false;
   std::vector<schema::InnovationRecord> innovations;
@@ -69,6 +78,11 @@ struct EncodedRun {
 /// A chunk plan for the innovations table ([N] of InnovationRecord, chunked along N) if the
 /// encoder reproduces its layout `l`.
 std::optional<ChunkPlan> innovation_chunk_plan(const h5::ChunkLayout& l);
+
+/// A chunk plan for an epoch-indexed dataset `name` ([E] or [E, W], chunked along E with the
+/// inner axes whole) if it is compressed and the encoder reproduces its layout `l`; an
+/// uncompressed one needs no encoding (HDF5 writes it as it is).
+std::optional<ChunkPlan> epoch_chunk_plan(const char* name, schema::Element element, const h5::ChunkLayout& l);
 
 /// The run's rows of the innovations table, epoch by epoch, in the stored form.
 std::vector<schema::InnovationRecord> innovation_rows(const RunResult& run);

@@ -188,6 +188,8 @@ void ResultsWriter::write_cell_stats(int cell, const EnsembleAccumulator& acc) {
   impl_->write_stats(acc);
 }
 
+double ResultsWriter::stats_encode_cpu_seconds() const { return impl_->stats_encode_cpu_s; }
+
 void ResultsWriter::close(const std::string& state, const std::string& end_time_utc,
                           std::uint64_t runs_completed) {
   if (impl_->closed) return;

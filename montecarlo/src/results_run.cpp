@@ -1,6 +1,6 @@
 // Results writer, part 2: committing one run (its per-run values, histories, innovations,
-// whiteness sums, showcase states, then the accumulator and the commit flag), and the cell's
-// named statistics datasets.
+// whiteness sums, showcase states, then the accumulator and the commit flag); the cell's named
+// statistics datasets are in results_stats.cpp.
 #include "results_writer_impl.hpp"
 
 #include <fmt/format.h>
@@ -20,7 +20,6 @@ namespace {
 namespace ds = schema::ds;
 using schema::DatasetDef;
 using schema::Shape;
-constexpr hsize_t kNed = kNedComponents;
 
 // write_innovations hands InnovationRecord rows to HDF5 in the stored form (schema's offsets).
 static_assert(offsetof(schema::InnovationRecord, prn) == 0 && offsetof(schema::InnovationRecord, kind) == 2 &&
@@ -50,6 +49,10 @@ void ResultsWriter::Impl::build_chunk_plans() {
       if (!is_history(def.shape) || !has(def.name)) continue;
       const h5::ChunkLayout l = h5::chunk_layout(d(def.name));
       if (ChunkPlan::supported(l)) cp.plans.push_back(ChunkPlan::from(def.name, def.element, l));
+    }
+    for (const DatasetDef& def : schema::cell_datasets()) {
+      if ((def.shape != Shape::kEpoch && def.shape != Shape::kEpochW) || !has(def.name)) continue;
+      if (auto p = epoch_chunk_plan(def.name, def.element, h5::chunk_layout(d(def.name)))) cp.stats.push_back(*p);
     }
     cp.innovation_table = has(ds::kInnovations);
     if (cp.innovation_table) cp.innovations = innovation_chunk_plan(h5::chunk_layout(d(ds::kInnovations)));
@@ -264,35 +267,6 @@ void ResultsWriter::Impl::commit(std::uint32_t r, const RunResult& run, const En
       ordinal + 1 == options.selection.owned_in_cell(c, campaign->runs))
     commit_pending(acc);
   before_last = acc;  // the state before the next run, for its commit point
-}
-
-void ResultsWriter::Impl::write_stats(const EnsembleAccumulator& acc) {
-  commit_pending(acc);
-  const hsize_t E = epochs;
-  // Widths of the cell's datasets (its recorded layout). An accumulator that saw no records may
-  // still have the base layout: its statistics are all NaN, at the cell's widths.
-  const hsize_t kNx = h5::dims(d(ds::kErrorMean))[1], kBlocks = h5::dims(d(ds::kNeesBlockMean))[1];
-  const AccLayout cell_layout{static_cast<int>(kNx), static_cast<int>(kBlocks)};
-  if (!(acc.layout() == cell_layout) && acc.epochs() > 0)
-    throw std::logic_error(fmt::format("results writer: cell {}: accumulator of {} states, {} blocks for datasets of "
-                                       "{}, {}", cell, acc.layout().nx, acc.layout().nb, kNx, kBlocks));
-  const NamedStatistics st = named_statistics(acc.layout() == cell_layout ? acc : EnsembleAccumulator(cell_layout),
-                                              static_cast<std::size_t>(E));
-  h5::write(d(ds::kCount), {0}, {E}, st.count.data());
-  h5::write(d(ds::kErrorMean), {0, 0}, {E, kNx}, st.error_mean.data());
-  h5::write(d(ds::kErrorRms), {0, 0}, {E, kNx}, st.error_rms.data());
-  h5::write(d(ds::kErrorStd), {0, 0}, {E, kNx}, st.error_std.data());
-  h5::write(d(ds::kVarianceMean), {0, 0}, {E, kNx}, st.variance_mean.data());
-  h5::write(d(ds::kNeesMean), {0}, {E}, st.nees_mean.data());
-  h5::write(d(ds::kNeesBlockMean), {0, 0}, {E, kBlocks}, st.nees_block_mean.data());
-  h5::write(d(ds::kNisMean), {0}, {E}, st.nis_mean.data());
-  h5::write(d(ds::kNisSum), {0}, {E}, st.nis_sum.data());
-  h5::write(d(ds::kNisDofSum), {0}, {E}, st.nis_dof_sum.data());
-  h5::write(d(ds::kNedErrorMean), {0, 0}, {E, kNed}, st.ned_mean.data());
-  h5::write(d(ds::kNedErrorRms), {0, 0}, {E, kNed}, st.ned_rms.data());
-  h5::write(d(ds::kNedErrorStd), {0, 0}, {E, kNed}, st.ned_std.data());
-  h5::write(d(ds::kHorizontalErrorRms), {0}, {E}, st.horizontal_rms.data());
-  h5::flush(file);
 }
 
 }  // namespace navmc::mc

@@ -154,7 +154,11 @@ struct ResultsWriter::Impl {
   EncodedRun encode_run(int cell_index, const RunResult& run) const;
   /// ResultsWriter::copy_stored_chunks; false when a layout differs.
   bool copy_stored_chunks(int cell_index, const RunResult& run, const h5::Id& source, EncodedRun& out) const;
+  /// results_stats.cpp: the statistics' chunks encoded in parallel (tbb::parallel_for over chunks)
+  /// and stored by the calling (serial) stage.
   void write_stats(const EnsembleAccumulator& acc);
+  /// CPU seconds the calling thread spent in write_stats' parallel chunk encoding (bench/).
+  double stats_encode_cpu_s = 0.0;
 
  private:
   void extend_epoch_axis(int cell_index, const RunResult& run, const EnsembleAccumulator& acc);

@@ -155,6 +155,48 @@ int compare_innovation_chunks(const std::string& path, const std::string& scratc
   return compared;
 }
 
+// Every chunk of the epoch-indexed dataset `name` of `cell` ([E] or [E, W], chunked along E:
+// the statistics) against the chunks HDF5 writes for the same values in a twin dataset (same
+// type, creation properties and extent). Returns the number of chunks compared.
+int compare_epoch_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const std::string& name) {
+  const hid_t set = H5Dopen2(cell, name.c_str(), H5P_DEFAULT);
+  EXPECT_GE(set, 0) << name;
+  const hid_t type = H5Dget_type(set);
+  const hid_t dcpl = H5Dget_create_plist(set);
+  const std::vector<hsize_t> dims = extent(set);
+  hsize_t chunk[H5S_MAX_RANK] = {};
+  H5Pget_chunk(dcpl, H5S_MAX_RANK, chunk);
+  hsize_t n = 1;
+  for (hsize_t c : dims) n *= c;
+  std::vector<unsigned char> values(n * H5Tget_size(type));
+  EXPECT_GE(H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+  std::vector<hsize_t> max = dims;
+  max[0] = H5S_UNLIMITED;
+  const hid_t ss = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.data());
+  std::string twin = name + "_" + std::to_string(cell_index);
+  std::replace(twin.begin(), twin.end(), '/', '_');
+  const hid_t tset = H5Dcreate2(scratch, twin.c_str(), type, ss, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  EXPECT_GE(H5Dwrite(tset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+  H5Dflush(tset);
+  int compared = 0;
+  for (hsize_t e = 0; e < dims[0]; e += chunk[0]) {
+    std::vector<hsize_t> at(dims.size(), 0);
+    at[0] = e;
+    std::uint32_t mask_file = 0, mask_hdf5 = 0;
+    const std::vector<unsigned char> ours = raw_chunk(set, at, &mask_file);
+    const std::vector<unsigned char> theirs = raw_chunk(tset, at, &mask_hdf5);
+    EXPECT_EQ(mask_file, mask_hdf5) << name << " epoch " << e;
+    EXPECT_EQ(ours, theirs) << name << " epoch " << e << ": " << ours.size() << " vs " << theirs.size() << " bytes";
+    ++compared;
+  }
+  H5Dclose(tset);
+  H5Sclose(ss);
+  H5Pclose(dcpl);
+  H5Tclose(type);
+  H5Dclose(set);
+  return compared;
+}
+
 TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
   test::TestDir dir("navmc_writer_chunks");
   const Campaign c = ci_tiny();  // full store, full covariance, innovations, a showcase run
@@ -174,7 +216,12 @@ TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
       "nis",         "nis_dof",       "n_satellites",     "n_rejected",    "events",
       "pos_error_ned", "vel_error_ned", "att_error_rpy_deg", "innovation_offset", "innovation_count",
       "truth_states", "estimate_states"};
-  int compared = 0, datasets = 0;
+  const std::vector<std::string> statistics = {
+      "stats/count",         "stats/error_mean",     "stats/error_rms",      "stats/error_std",
+      "stats/variance_mean", "stats/nees_mean",      "stats/nees_block_mean", "stats/nis_mean",
+      "stats/nis_sum",       "stats/nis_dof_sum",    "stats/ned_error_mean", "stats/ned_error_rms",
+      "stats/ned_error_std", "stats/horizontal_error_rms"};
+  int compared = 0, datasets = 0, stats_compared = 0;
   for (std::size_t k = 0; k < c.cells.size(); ++k) {
     const std::string group = "cells/cell_000" + std::to_string(k);
     const hid_t cell = H5Gopen2(f, group.c_str(), H5P_DEFAULT);
@@ -187,6 +234,12 @@ TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
       H5Dclose(set);
       for (hsize_t r = 0; r < runs; ++r) compared += compare_run_chunks(cell, k, scratch, name, r);
     }
+    // The statistics, encoded by the writer at the end of the cell (the compressed ones) or
+    // written by HDF5 (the others: compared all the same).
+    for (const std::string& name : statistics) {
+      ASSERT_GT(H5Lexists(cell, name.c_str(), H5P_DEFAULT), 0) << group << "/" << name;
+      stats_compared += compare_epoch_chunks(cell, k, scratch, name);
+    }
     H5Gclose(cell);
   }
   H5Fclose(scratch);
@@ -194,6 +247,7 @@ TEST(WriterChunks, EveryHistoryChunkIsTheOneHdf5Writes) {
   // 4 cells x (15 histories x 4 runs + 2 showcase histories x 1 run), at least one chunk each.
   EXPECT_EQ(datasets, 4 * 17);
   EXPECT_GE(compared, 4 * (15 * 4 + 2));
+  EXPECT_GE(stats_compared, 4 * 14);  // 4 cells x 14 statistics, at least one chunk each
   EXPECT_GE(compare_innovation_chunks(o.output_path, dir.file("twin_innovations.h5"), c.cells.size()), 4);
 }
 

@@ -121,6 +121,9 @@ struct CampaignOutcome {
   /// bench/, not a result.
   double cpu_time_s = 0.0;
   double serial_cpu_time_s = 0.0;
+  /// Of the commit stage's CPU, the part in the statistics' chunk encoding (parallel over the
+  /// chunks, not in serial_cpu_time_s); bench/, not a result.
+  double stats_encode_cpu_time_s = 0.0;
   std::vector<CellSummary> cells;
   std::uint64_t diverged() const;
   std::uint64_t failed() const;

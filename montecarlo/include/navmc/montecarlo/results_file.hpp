@@ -139,6 +139,10 @@ class ResultsWriter {
                  const EncodedRun* encoded = nullptr);
   /// Write the named statistics datasets of `cell` from `acc`.
   void write_cell_stats(int cell, const EnsembleAccumulator& acc);
+  /// CPU seconds the calling thread has spent so far encoding the statistics' chunks, a loop
+  /// parallel over the chunks inside write_cell_stats (for bench/: the serial stage's share
+  /// without it).
+  double stats_encode_cpu_seconds() const;
   /// Leave SWMR mode and record the session end: `state` = "complete" | "interrupted" | "failed".
   /// Recording needs the file's lock: another process holding it (a reader in the middle of
   /// opening the file) delays it by up to lock_wait(); after that it throws, naming the file,
