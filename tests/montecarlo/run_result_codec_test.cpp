@@ -34,7 +34,7 @@ void expect_same(const EpochRecord& a, const EpochRecord& b) {
   EXPECT_TRUE(same_matrix(a.sigma, b.sigma));
   EXPECT_TRUE(same_bits(a.nees, b.nees));
   EXPECT_EQ(a.nees_dof, b.nees_dof);
-  EXPECT_TRUE(same_bits(a.block_nees, b.block_nees));
+  EXPECT_TRUE(same_matrix(a.block_nees, b.block_nees));  // size + used entries: the capacity past size() is uninitialised
   EXPECT_TRUE(same_bits(a.nis, b.nis));
   EXPECT_EQ(a.nis_dof, b.nis_dof);
   EXPECT_EQ(a.n_satellites, b.n_satellites);
