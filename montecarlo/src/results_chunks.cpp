@@ -77,23 +77,30 @@ bool ChunkPlan::supported(const h5::ChunkLayout& l) {
   return true;
 }
 
-ChunkPlan ChunkPlan::from(const char* name, Element element, const h5::ChunkLayout& l) {
+namespace {
+// The plan of chunks whose axis `epoch_axis` runs over epochs and whose later axes are whole.
+ChunkPlan plan_over_epochs(const char* name, Element element, const h5::ChunkLayout& l, std::size_t epoch_axis) {
   ChunkPlan p;
   p.name = name;
   p.element = element;
   p.rank = l.chunk.size();
-  p.epochs_per_chunk = l.chunk[1];
+  p.epochs_per_chunk = l.chunk[epoch_axis];
   p.row_elements = 1;
-  for (std::size_t a = 2; a < l.chunk.size(); ++a) p.row_elements *= l.chunk[a];
+  for (std::size_t a = epoch_axis + 1; a < l.chunk.size(); ++a) p.row_elements *= l.chunk[a];
   p.element_size = l.element_size;
   p.fill = l.fill;
   p.shuffle = l.shuffle;
   p.deflate = l.deflate;
+  return p;
+}
+}  // namespace
+
+ChunkPlan ChunkPlan::from(const char* name, Element element, const h5::ChunkLayout& l) {
   if (size_of(element) != l.element_size)
     throw std::logic_error(std::string("results writer: dataset ") + name + " stores " +
                            std::to_string(l.element_size) + "-byte elements, the schema " +
                            std::to_string(size_of(element)));
-  return p;
+  return plan_over_epochs(name, element, l, 1);
 }
 
 bool ChunkPlan::matches(const h5::ChunkLayout& l) const {
@@ -104,17 +111,17 @@ bool ChunkPlan::matches(const h5::ChunkLayout& l) const {
          l.deflate == deflate;
 }
 
-const ChunkPlan* CellChunkPlans::find(const char* name) const {
+namespace {
+const ChunkPlan* find_in(const std::vector<ChunkPlan>& plans, const char* name) {
   for (const ChunkPlan& p : plans)
     if (std::string_view(p.name) == name) return &p;
   return nullptr;
 }
+}  // namespace
 
-const ChunkPlan* CellChunkPlans::find_stats(const char* name) const {
-  for (const ChunkPlan& p : stats)
-    if (std::string_view(p.name) == name) return &p;
-  return nullptr;
-}
+const ChunkPlan* CellChunkPlans::find(const char* name) const { return find_in(plans, name); }
+
+const ChunkPlan* CellChunkPlans::find_stats(const char* name) const { return find_in(stats, name); }
 
 std::optional<ChunkPlan> epoch_chunk_plan(const char* name, Element element, const h5::ChunkLayout& l) {
   if constexpr (std::endian::native != std::endian::little) return std::nullopt;
@@ -123,18 +130,7 @@ std::optional<ChunkPlan> epoch_chunk_plan(const char* name, Element element, con
     return std::nullopt;
   for (std::size_t a = 1; a < l.chunk.size(); ++a)
     if (l.chunk[a] != l.dims[a]) return std::nullopt;
-  ChunkPlan p;
-  p.name = name;
-  p.element = element;
-  p.rank = l.chunk.size();
-  p.epochs_per_chunk = l.chunk[0];
-  p.row_elements = 1;
-  for (std::size_t a = 1; a < l.chunk.size(); ++a) p.row_elements *= l.chunk[a];
-  p.element_size = l.element_size;
-  p.fill = l.fill;
-  p.shuffle = l.shuffle;
-  p.deflate = l.deflate;
-  return p;
+  return plan_over_epochs(name, element, l, 0);
 }
 
 std::vector<EncodedChunk> encode_rows(const ChunkPlan& plan, const void* rows, hsize_t n_rows) {
