@@ -109,54 +109,8 @@ int compare_run_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const 
   return compared;
 }
 
-// Every chunk of each cell's innovations table ([N] records appended run after run, so chunks
-// span runs) against the chunks HDF5 writes for the same N records in a twin dataset (same type,
-// creation properties and extent). Returns the number of chunks compared.
-int compare_innovation_chunks(const std::string& path, const std::string& scratch_path, std::size_t cells) {
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(f, 0) << path;
-  const hid_t scratch = H5Fcreate(scratch_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  EXPECT_GE(scratch, 0);
-  int compared = 0;
-  for (std::size_t k = 0; k < cells; ++k) {
-    const std::string name = "cells/cell_000" + std::to_string(k) + "/innovations";
-    const hid_t set = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
-    EXPECT_GE(set, 0) << name;
-    const hid_t type = H5Dget_type(set);
-    const hid_t dcpl = H5Dget_create_plist(set);
-    const std::vector<hsize_t> dims = extent(set);
-    hsize_t chunk = 0;
-    H5Pget_chunk(dcpl, 1, &chunk);
-    std::vector<unsigned char> rows(dims[0] * H5Tget_size(type));
-    EXPECT_GE(H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
-    const hsize_t max = H5S_UNLIMITED;
-    const hid_t ss = H5Screate_simple(1, dims.data(), &max);
-    const hid_t tset = H5Dcreate2(scratch, ("innovations_" + std::to_string(k)).c_str(), type, ss, H5P_DEFAULT, dcpl,
-                                  H5P_DEFAULT);
-    EXPECT_GE(H5Dwrite(tset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
-    H5Dflush(tset);
-    for (hsize_t e = 0; e < dims[0]; e += chunk) {
-      const std::vector<hsize_t> at = {e};
-      std::uint32_t mask_file = 0, mask_hdf5 = 0;
-      const std::vector<unsigned char> ours = raw_chunk(set, at, &mask_file);
-      const std::vector<unsigned char> theirs = raw_chunk(tset, at, &mask_hdf5);
-      EXPECT_EQ(mask_file, mask_hdf5) << name << " row " << e;
-      EXPECT_EQ(ours, theirs) << name << " row " << e << ": " << ours.size() << " vs " << theirs.size() << " bytes";
-      ++compared;
-    }
-    H5Dclose(tset);
-    H5Sclose(ss);
-    H5Pclose(dcpl);
-    H5Tclose(type);
-    H5Dclose(set);
-  }
-  H5Fclose(scratch);
-  H5Fclose(f);
-  return compared;
-}
-
-// Every chunk of the epoch-indexed dataset `name` of `cell` ([E] or [E, W], chunked along E:
-// the statistics) against the chunks HDF5 writes for the same values in a twin dataset (same
+// Every chunk of the dataset `name` of `cell` indexed along its first axis ([E] or [E, W], chunked
+// along E: the statistics; [N]: the innovations table) against the chunks HDF5 writes for the same values in a twin dataset (same
 // type, creation properties and extent). Returns the number of chunks compared.
 int compare_epoch_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const std::string& name) {
   const hid_t set = H5Dopen2(cell, name.c_str(), H5P_DEFAULT);
@@ -194,6 +148,26 @@ int compare_epoch_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, cons
   H5Pclose(dcpl);
   H5Tclose(type);
   H5Dclose(set);
+  return compared;
+}
+
+// Every chunk of each cell's innovations table ([N] records appended run after run, so chunks
+// span runs) against the chunks HDF5 writes for the same N records in a twin dataset (same type,
+// creation properties and extent). Returns the number of chunks compared.
+int compare_innovation_chunks(const std::string& path, const std::string& scratch_path, std::size_t cells) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << path;
+  const hid_t scratch = H5Fcreate(scratch_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(scratch, 0);
+  int compared = 0;
+  for (std::size_t k = 0; k < cells; ++k) {
+    const hid_t cell = H5Gopen2(f, ("cells/cell_000" + std::to_string(k)).c_str(), H5P_DEFAULT);
+    EXPECT_GE(cell, 0) << "cell " << k;
+    compared += compare_epoch_chunks(cell, k, scratch, "innovations");
+    H5Gclose(cell);
+  }
+  H5Fclose(scratch);
+  H5Fclose(f);
   return compared;
 }
 
