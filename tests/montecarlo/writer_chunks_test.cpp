@@ -109,9 +109,9 @@ int compare_run_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const 
   return compared;
 }
 
-// Every chunk of the dataset `name` of `cell` indexed along its first axis ([E] or [E, W], chunked
-// along E: the statistics; [N]: the innovations table) against the chunks HDF5 writes for the same values in a twin dataset (same
-// type, creation properties and extent). Returns the number of chunks compared.
+// Every chunk of the dataset `name` of `cell`, chunked along its first axis ([E] or [E, W]: the
+// statistics; [N]: the innovations table), against the chunks HDF5 writes for the same values in
+// a twin dataset (same type, creation properties and extent). Returns the number of chunks compared.
 int compare_epoch_chunks(hid_t cell, std::size_t cell_index, hid_t scratch, const std::string& name) {
   const hid_t set = H5Dopen2(cell, name.c_str(), H5P_DEFAULT);
   EXPECT_GE(set, 0) << name;
